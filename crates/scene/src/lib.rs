@@ -1,0 +1,520 @@
+//! The scene file schema and its validation: a TOML file (plus `--set key.path=VALUE`
+//! overrides) becomes a validated, immutable [`Scene`] in SI units and radians, with z up and
+//! every position in the world frame.
+//!
+//! This crate owns the scene's schema and defaults, the override syntax, the checks that make a
+//! scene runnable (finite numbers, positive sizes and masses, cubes resting on a table top and not
+//! overlapping, tasks naming existing cubes and tables, the robot standing on a table, the URDF
+//! files existing) and the error messages, each naming the file and the key path. It reports
+//! every problem at once rather than stopping at the first.
+//!
+//! It knows nothing of rapier, of URDF content (it only checks that the files exist), of
+//! kinematics or reachability, or of time: a scene that validates may still describe a mission
+//! that fails when it runs.
+//!
+//! ```
+//! # fn main() -> Result<(), scene::SceneError> {
+//! # let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+//! # let origin = dir.join("doc.toml");
+//! let text = r#"
+//! [robot]
+//! urdf = "stub.urdf"
+//! base_position_m = [0.0, 0.0, 0.70]
+//! home_q_rad = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+//! [gripper]
+//! urdf = "stub.urdf"
+//! [tables.center]
+//! center_m = [0.0, 0.0]
+//! [cubes.red]
+//! position_m = [0.1, 0.0, 0.725]
+//! [[missions]]
+//! name = "nudge"
+//! tasks = [{ cube = "red", table = "center", at_m = [-0.1, 0.0] }]
+//! "#;
+//! let scene = scene::Scene::from_toml_str(text, &origin, &["gripper.force_n=5".to_string()])?;
+//! assert_eq!(scene.gripper.force_n, 5.0);
+//! assert_eq!(scene.physics.dt_s, 1.0 / 240.0);
+//! assert_eq!(scene.cubes["red"].size_m, 0.05);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Limitations: `--set` cannot append to arrays (it can replace one, or a value inside an
+//! existing element: `missions[1].tasks[0].release_height_m=0.1`); relative paths are joined to
+//! the scene file's folder lexically (`..` is removed without following symlinks); a `--set`
+//! under `cubes.NAME` or `tables.NAME` with a new NAME adds that item (its other keys then take
+//! their defaults or are reported missing).
+
+mod error;
+mod keys;
+mod overrides;
+mod read;
+mod validate;
+
+use std::collections::BTreeMap;
+use std::path::{Component, Path, PathBuf};
+
+use serde::Serialize;
+
+pub use error::{Problem, SceneError};
+pub use validate::{OVERLAP_EPSILON_M, REST_TOLERANCE_M};
+
+/// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
+/// controller use, and the missions to run. It never changes once loaded.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    /// Simulation stepping and contact parameters (`[physics]`, optional).
+    pub physics: Physics,
+    /// The arm (`[robot]`, required).
+    pub robot: Robot,
+    /// The gripper mounted on the arm's flange (`[gripper]`, required).
+    pub gripper: Gripper,
+    /// Motion limits and clearances for planning (`[motion]`, optional).
+    pub motion: Motion,
+    /// Time limits (`[limits]`, optional).
+    pub limits: Limits,
+    /// How a placement is judged (`[verdict]`, optional).
+    pub verdict: Verdict,
+    /// Noise on what the controller is told about cube poses (`[perception]`, optional).
+    pub perception: Perception,
+    /// Random perturbation of the cubes' start poses (`[perturb]`, optional).
+    pub perturb: Perturb,
+    /// The tables by name (`[tables.NAME]`, required, at least one).
+    pub tables: BTreeMap<String, Table>,
+    /// The cubes by name (`[cubes.NAME]`, required).
+    pub cubes: BTreeMap<String, Cube>,
+    /// The missions, in file order (`[[missions]]`, required, at least one).
+    pub missions: Vec<Mission>,
+    /// The file the scene came from (the `origin` given to [`Scene::from_toml_str`]).
+    /// Not a scene key: it is not written by [`Scene::to_toml_string`].
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
+}
+
+/// `[physics]`: fixed-step simulation parameters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Physics {
+    /// Fixed time step; default 1/240 s. Must be in (0, 0.02].
+    pub dt_s: f64,
+    /// Solver iterations per step; default 4. Must be in 1..=1000.
+    pub solver_iterations: usize,
+    /// Contact softness natural frequency; default 120 Hz (stiffer than rapier's 30 Hz, which
+    /// lets a 20 N grasp sink 11 mm into the cube). Must be positive.
+    pub contact_natural_frequency_hz: f64,
+    /// Contact damping ratio; default 5.0 (rapier's default). Must be positive.
+    pub contact_damping_ratio: f64,
+    /// Gravity in the world frame; default [0, 0, -9.81] m/s².
+    pub gravity_m_s2: [f64; 3],
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self {
+            dt_s: 1.0 / 240.0,
+            solver_iterations: 4,
+            contact_natural_frequency_hz: 120.0,
+            contact_damping_ratio: 5.0,
+            gravity_m_s2: [0.0, 0.0, -9.81],
+        }
+    }
+}
+
+/// `[robot]`: the arm and where it stands.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Robot {
+    /// The arm's URDF; required. A relative path in the file is resolved against the scene
+    /// file's folder, so the loaded value is absolute.
+    pub urdf: PathBuf,
+    /// World position of the URDF's root link (`base_link`); required. Must be on a table top.
+    pub base_position_m: [f64; 3],
+    /// Rotation of the base about world z; default 0 rad.
+    pub base_yaw_rad: f64,
+    /// Joint positions at the start, `shoulder_pan_joint` .. `wrist_3_joint`; required.
+    pub home_q_rad: [f64; 6],
+    /// Joint position-motor stiffness; default 1e5 N·m/rad. Must be positive.
+    pub joint_stiffness_nm_rad: f64,
+    /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad`) N·m·s/rad
+    /// (computed from the stiffness actually loaded, overrides included). Must be >= 0.
+    pub joint_damping_nms_rad: f64,
+    /// The arm link the gripper's root link is fixed to; default `"tool0"`.
+    /// (The tool centre point is [`Gripper::tcp_link`].)
+    pub flange_link: String,
+    /// Whether the arm's controller compensates the weight of the robot's own links; default
+    /// true, as a UR controller does (it knows its link masses). A carried cube's weight is
+    /// never compensated: it acts through the contacts and the joint servo holds it.
+    pub gravity_compensation: bool,
+}
+
+impl Robot {
+    /// The default stiffness, 1e5 N·m/rad.
+    pub const DEFAULT_JOINT_STIFFNESS_NM_RAD: f64 = 1e5;
+
+    /// The default damping for a stiffness `k`: 2·sqrt(k).
+    pub fn default_damping_nms_rad(joint_stiffness_nm_rad: f64) -> f64 {
+        2.0 * joint_stiffness_nm_rad.max(0.0).sqrt()
+    }
+}
+
+impl Default for Robot {
+    /// The optional fields at their defaults; the required ones (`urdf`, `base_position_m`,
+    /// `home_q_rad`) empty or zero.
+    fn default() -> Self {
+        Self {
+            urdf: PathBuf::new(),
+            base_position_m: [0.0; 3],
+            base_yaw_rad: 0.0,
+            home_q_rad: [0.0; 6],
+            joint_stiffness_nm_rad: Self::DEFAULT_JOINT_STIFFNESS_NM_RAD,
+            joint_damping_nms_rad: Self::default_damping_nms_rad(
+                Self::DEFAULT_JOINT_STIFFNESS_NM_RAD,
+            ),
+            flange_link: "tool0".to_string(),
+            gravity_compensation: true,
+        }
+    }
+}
+
+/// `[gripper]`: the two-finger gripper.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Gripper {
+    /// The gripper's URDF; required, resolved like [`Robot::urdf`].
+    pub urdf: PathBuf,
+    /// Grip force limit; default 20 N (the RG2's nominal maximum is 40 N). Must be positive.
+    pub force_n: f64,
+    /// Finger closing speed; default 0.05 m/s. Must be positive.
+    pub speed_m_s: f64,
+    /// Pad friction coefficient; default 0.8. Must be >= 0.
+    pub pad_friction: f64,
+    /// Width the fingers open to before a grasp; default 0.08 m. Must be positive and wider
+    /// than every cube a task moves.
+    pub open_width_m: f64,
+    /// The gripper link that is the tool centre point; default `"rg2_tcp"`.
+    pub tcp_link: String,
+}
+
+impl Default for Gripper {
+    /// The optional fields at their defaults; `urdf` (required) empty.
+    fn default() -> Self {
+        Self {
+            urdf: PathBuf::new(),
+            force_n: 20.0,
+            speed_m_s: 0.05,
+            pad_friction: 0.8,
+            open_width_m: 0.08,
+            tcp_link: "rg2_tcp".to_string(),
+        }
+    }
+}
+
+/// `[motion]`: speed limits and clearances for planned motions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Motion {
+    /// Joint speed limit; default 0.5 rad/s. Must be positive.
+    pub joint_speed_rad_s: f64,
+    /// Joint acceleration limit; default 1.0 rad/s². Must be positive.
+    pub joint_accel_rad_s2: f64,
+    /// Tool speed limit on straight-line moves; default 0.1 m/s. Must be positive.
+    pub cartesian_speed_m_s: f64,
+    /// Pre-grasp and pre-place height above the grasp/place pose; default 0.10 m. Must be >= 0.
+    pub approach_height_m: f64,
+    /// Carry height above the highest thing passed over; default 0.10 m. Must be >= 0.
+    pub carry_clearance_m: f64,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Self {
+            joint_speed_rad_s: 0.5,
+            joint_accel_rad_s2: 1.0,
+            cartesian_speed_m_s: 0.1,
+            approach_height_m: 0.10,
+            carry_clearance_m: 0.10,
+        }
+    }
+}
+
+/// `[limits]`: how long a task or mission may take (simulated time).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limits {
+    /// Per task; default 60 s. Must be positive.
+    pub task_timeout_s: f64,
+    /// Per mission; default 400 s. Must be positive.
+    pub mission_timeout_s: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            task_timeout_s: 60.0,
+            mission_timeout_s: 400.0,
+        }
+    }
+}
+
+/// `[verdict]`: when a placed cube counts as placed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// Allowed horizontal distance from the target; default 0.005 m. Must be positive.
+    pub tolerance_xy_m: f64,
+    /// Allowed vertical distance from the target; default 0.003 m. Must be positive.
+    pub tolerance_z_m: f64,
+    /// Allowed tilt of the cube's z axis from world z; default 3 deg. Must be in (0, 90).
+    pub tilt_tolerance_deg: f64,
+    /// Time the cell is left alone before judging; default 2 s. Must be >= 0.
+    pub settle_s: f64,
+    /// A cube is at rest below this speed; default 0.002 m/s. Must be positive.
+    pub rest_speed_m_s: f64,
+    /// A cube not handled by a task may move at most this far; default 0.005 m. Must be positive.
+    pub disturb_tolerance_m: f64,
+}
+
+impl Default for Verdict {
+    fn default() -> Self {
+        Self {
+            tolerance_xy_m: 0.005,
+            tolerance_z_m: 0.003,
+            tilt_tolerance_deg: 3.0,
+            settle_s: 2.0,
+            rest_speed_m_s: 0.002,
+            disturb_tolerance_m: 0.005,
+        }
+    }
+}
+
+/// `[perception]`: noise added to the cube poses the controller is told.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Perception {
+    /// Standard deviation of the position noise in x and y; default 0 m. Must be >= 0.
+    pub position_noise_m: f64,
+    /// Standard deviation of the yaw noise; default 0 rad. Must be >= 0.
+    pub yaw_noise_rad: f64,
+}
+
+/// `[perturb]`: random changes to the cubes' start poses (seeded by the runner).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Perturb {
+    /// Half-width of the uniform shift in x and y; default 0 m. Must be >= 0.
+    pub position_m: f64,
+    /// Half-width of the uniform yaw change; default 0 rad. Must be >= 0.
+    pub yaw_rad: f64,
+}
+
+/// `[tables.NAME]`: a table, a solid block from the floor (z = 0) to its top, axis-aligned.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table {
+    /// World x, y of the top's centre; required.
+    pub center_m: [f64; 2],
+    /// Height of the top; default 0.70 m. Must be positive.
+    pub top_z_m: f64,
+    /// Extent of the top in x and y; default [0.4, 0.4] m. Must be positive.
+    pub size_m: [f64; 2],
+    /// Friction coefficient of the top; default 0.5. Must be >= 0.
+    pub friction: f64,
+}
+
+impl Default for Table {
+    /// The optional fields at their defaults; `center_m` (required) at the origin.
+    fn default() -> Self {
+        Self {
+            center_m: [0.0, 0.0],
+            top_z_m: 0.70,
+            size_m: [0.4, 0.4],
+            friction: 0.5,
+        }
+    }
+}
+
+/// `[cubes.NAME]`: a cube, which must start resting on a table top.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cube {
+    /// World position of the cube's centre at the start; required.
+    pub position_m: [f64; 3],
+    /// Rotation about world z at the start; default 0 rad.
+    pub yaw_rad: f64,
+    /// Edge length; default 0.05 m. Must be positive.
+    pub size_m: f64,
+    /// Mass; default 0.1 kg. Must be positive.
+    pub mass_kg: f64,
+    /// Friction coefficient against tables and other cubes; default 0.5. Must be >= 0.
+    pub friction: f64,
+    /// Display colour, each component in [0, 1]; default by name (`red`, `green`, `blue`),
+    /// grey for other names.
+    pub color_rgb: [f64; 3],
+}
+
+impl Cube {
+    /// The default colour of a cube called `name`: red, green and blue by name, else grey.
+    pub fn default_color_rgb(name: &str) -> [f64; 3] {
+        match name {
+            "red" => [0.85, 0.1, 0.1],
+            "green" => [0.1, 0.7, 0.1],
+            "blue" => [0.1, 0.2, 0.85],
+            _ => [0.5, 0.5, 0.5],
+        }
+    }
+}
+
+impl Default for Cube {
+    /// The optional fields at their defaults (grey); `position_m` (required) at the origin.
+    fn default() -> Self {
+        Self {
+            position_m: [0.0; 3],
+            yaw_rad: 0.0,
+            size_m: 0.05,
+            mass_kg: 0.1,
+            friction: 0.5,
+            color_rgb: Self::default_color_rgb(""),
+        }
+    }
+}
+
+/// `[[missions]]`: a named sequence of tasks, run from the scene's start state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mission {
+    /// Unique, non-empty name; required.
+    pub name: String,
+    /// The tasks in order; required, at least one.
+    pub tasks: Vec<Task>,
+}
+
+/// One pick-and-place: `{ cube = "red", table = "left" }` or `{ cube = "blue", on = "red" }`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Task {
+    /// The cube to pick; required, must name a cube.
+    pub cube: String,
+    /// Where to put it: exactly one of `table` (with optional `at_m`) or `on`.
+    #[serde(flatten)]
+    pub place: Place,
+    /// 0 (default): released resting on the target; > 0: the gripper opens this high above the
+    /// resting pose (the seed's script dropped from 0.15 m). Must be >= 0.
+    pub release_height_m: f64,
+    /// Deliberate x, y error of the release point in the world frame; default [0, 0] m
+    /// (the stack-offset scene sets it to test what a misplaced cube does).
+    pub offset_m: [f64; 2],
+}
+
+/// Where a task puts its cube.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Place {
+    /// On a table top: `table = "left"`, optionally `at_m = [dx, dy]`.
+    Table {
+        /// The table's name; must name a table.
+        table: String,
+        /// Target offset of the cube's centre from the table's centre; default [0, 0] m.
+        /// The whole cube must fit on the table top.
+        at_m: [f64; 2],
+    },
+    /// On top of another cube (centred on it, same yaw): `on = "red"`.
+    OnCube {
+        /// The supporting cube's name; must name a cube other than the task's.
+        on: String,
+    },
+}
+
+impl Scene {
+    /// Reads, overrides and validates the scene file at `path`.
+    ///
+    /// `overrides` are `key.path=VALUE` strings as given to `--set` (VALUE in TOML syntax),
+    /// applied in order before validation. Relative URDF paths are resolved against the
+    /// folder of `path`.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path, overrides)
+    }
+
+    /// Parses, overrides and validates scene `text`. `origin` is the file name used in
+    /// messages, and its folder is the base for relative paths in the scene.
+    pub fn from_toml_str(
+        text: &str,
+        origin: &Path,
+        overrides: &[String],
+    ) -> Result<Scene, SceneError> {
+        let mut root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let (line, column) = e
+                .span()
+                .map_or((1, 1), |span| error::line_column(text, span.start));
+            SceneError::Syntax {
+                file: origin.to_path_buf(),
+                line,
+                column,
+                message: e.message().replace('\n', " "),
+            }
+        })?;
+
+        let mut problems = Vec::new();
+        let applied = overrides::apply(&mut root, overrides, &mut problems);
+        let read::Parsed { mut scene, broken } = read::scene(&root, &mut problems);
+        let base = base_folder(origin);
+        scene.robot.urdf = resolve(&base, &scene.robot.urdf);
+        scene.gripper.urdf = resolve(&base, &scene.gripper.urdf);
+        scene.source = Some(origin.to_path_buf());
+        validate::check(&scene, &broken, &mut problems);
+        validate::check_files(&scene, &broken, &mut problems);
+        overrides::annotate(&applied, &mut problems);
+
+        if problems.is_empty() {
+            Ok(scene)
+        } else {
+            Err(SceneError::Problems {
+                file: origin.to_path_buf(),
+                problems,
+            })
+        }
+    }
+
+    /// The resolved scene as TOML (every default filled in, paths absolute), for reports.
+    /// Loading it again gives the same scene (apart from [`Scene::source`]).
+    pub fn to_toml_string(&self) -> String {
+        let header = match &self.source {
+            Some(source) => format!(
+                "# Resolved scene, loaded from {}\n",
+                source.display().to_string().replace(['\n', '\r'], " ")
+            ),
+            None => "# Resolved scene\n".to_string(),
+        };
+        match toml::to_string(self) {
+            Ok(body) => header + &body,
+            // Only a path that is not UTF-8 can fail here; say so rather than panic.
+            Err(e) => format!("{header}# could not write the scene as TOML: {e}\n"),
+        }
+    }
+}
+
+/// The absolute folder that relative paths in a scene from `origin` are resolved against.
+fn base_folder(origin: &Path) -> PathBuf {
+    let folder = match origin.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    std::path::absolute(folder).unwrap_or_else(|_| folder.to_path_buf())
+}
+
+/// `path` joined to `base` unless absolute, with `.` and `..` removed lexically.
+/// An empty path (a missing required key) stays empty.
+fn resolve(base: &Path, path: &Path) -> PathBuf {
+    if path.as_os_str().is_empty() {
+        return PathBuf::new();
+    }
+    let joined = base.join(path);
+    let mut out = PathBuf::new();
+    for component in joined.components() {
+        match component {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !matches!(out.components().next_back(), Some(Component::Normal(_))) || !out.pop()
+                {
+                    out.push(component);
+                }
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;

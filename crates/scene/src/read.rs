@@ -1,0 +1,744 @@
+//! From a parsed (and overridden) TOML table to a [`Scene`], collecting every type error,
+//! missing key and unknown key with its path instead of stopping at the first.
+//!
+//! Where a value is wrong the scene gets a placeholder (the default, or zero for a required
+//! key) and the item is marked in [`Broken`], so that the semantic checks skip it rather than
+//! report follow-on noise.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+
+use toml::{Table as TomlTable, Value};
+
+use crate::keys;
+use crate::{
+    Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
+    Scene, Table, Task, Verdict,
+};
+
+/// The largest `physics.solver_iterations` accepted.
+pub(crate) const MAX_SOLVER_ITERATIONS: i64 = 1000;
+
+/// A scene read from TOML, and which of its parts could not be read.
+pub(crate) struct Parsed {
+    pub scene: Scene,
+    pub broken: Broken,
+}
+
+/// Parts of the scene whose reading reported a problem.
+#[derive(Debug, Default)]
+pub(crate) struct Broken {
+    /// `[robot]` (or its absence).
+    pub robot: bool,
+    /// `[gripper]` (or its absence).
+    pub gripper: bool,
+    /// Table names.
+    pub tables: BTreeSet<String>,
+    /// Cube names.
+    pub cubes: BTreeSet<String>,
+    /// (mission index, task index).
+    pub tasks: BTreeSet<(usize, usize)>,
+}
+
+/// Reads the whole scene from `root`.
+pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
+    let mut broken = Broken::default();
+    let mut top = Fields::new(String::new(), Some(root));
+
+    let physics = top
+        .section("physics", false, out)
+        .map(|f| physics(f, out))
+        .unwrap_or_default();
+
+    let before = out.len();
+    let robot = top
+        .section("robot", true, out)
+        .map(|f| robot(f, out))
+        .unwrap_or_default();
+    broken.robot = out.len() > before;
+
+    let before = out.len();
+    let gripper = top
+        .section("gripper", true, out)
+        .map(|f| gripper(f, out))
+        .unwrap_or_default();
+    broken.gripper = out.len() > before;
+
+    let motion = top
+        .section("motion", false, out)
+        .map(|f| motion(f, out))
+        .unwrap_or_default();
+    let limits = top
+        .section("limits", false, out)
+        .map(|f| limits(f, out))
+        .unwrap_or_default();
+    let verdict = top
+        .section("verdict", false, out)
+        .map(|f| verdict(f, out))
+        .unwrap_or_default();
+    let perception = top
+        .section("perception", false, out)
+        .map(|f| perception(f, out))
+        .unwrap_or_default();
+    let perturb = top
+        .section("perturb", false, out)
+        .map(|f| perturb(f, out))
+        .unwrap_or_default();
+
+    let mut tables = BTreeMap::new();
+    for (name, f) in top.map("tables", out) {
+        let before = out.len();
+        tables.insert(name.clone(), table(f, out));
+        if out.len() > before {
+            broken.tables.insert(name);
+        }
+    }
+
+    let mut cubes = BTreeMap::new();
+    for (name, f) in top.map("cubes", out) {
+        let before = out.len();
+        let cube = cube(f, &name, out);
+        cubes.insert(name.clone(), cube);
+        if out.len() > before {
+            broken.cubes.insert(name);
+        }
+    }
+
+    let missions = top
+        .array_of_tables("missions", true, out)
+        .into_iter()
+        .enumerate()
+        .map(|(m, f)| mission(f, m, &mut broken, out))
+        .collect();
+
+    top.finish(out);
+
+    Parsed {
+        scene: Scene {
+            physics,
+            robot,
+            gripper,
+            motion,
+            limits,
+            verdict,
+            perception,
+            perturb,
+            tables,
+            cubes,
+            missions,
+            source: None,
+        },
+        broken,
+    }
+}
+
+fn physics(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Physics {
+    let d = Physics::default();
+    let solver_iterations = match f.opt::<i64>("solver_iterations", out) {
+        None => d.solver_iterations,
+        Some(n) if (1..=MAX_SOLVER_ITERATIONS).contains(&n) => {
+            usize::try_from(n).unwrap_or(d.solver_iterations)
+        }
+        Some(n) => {
+            out.push(Problem::new(
+                f.key_path("solver_iterations"),
+                format!("must be between 1 and {MAX_SOLVER_ITERATIONS}, got {n}"),
+            ));
+            d.solver_iterations
+        }
+    };
+    let physics = Physics {
+        dt_s: f.or("dt_s", d.dt_s, out),
+        solver_iterations,
+        contact_natural_frequency_hz: f.or(
+            "contact_natural_frequency_hz",
+            d.contact_natural_frequency_hz,
+            out,
+        ),
+        contact_damping_ratio: f.or("contact_damping_ratio", d.contact_damping_ratio, out),
+        gravity_m_s2: f.or("gravity_m_s2", d.gravity_m_s2, out),
+    };
+    f.finish(out);
+    physics
+}
+
+fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
+    let d = Robot::default();
+    let joint_stiffness_nm_rad = f.or("joint_stiffness_nm_rad", d.joint_stiffness_nm_rad, out);
+    let robot = Robot {
+        urdf: f.req_path("urdf", out),
+        base_position_m: f.req("base_position_m", out).unwrap_or(d.base_position_m),
+        base_yaw_rad: f.or("base_yaw_rad", d.base_yaw_rad, out),
+        home_q_rad: f.req("home_q_rad", out).unwrap_or(d.home_q_rad),
+        joint_stiffness_nm_rad,
+        joint_damping_nms_rad: f
+            .opt("joint_damping_nms_rad", out)
+            .unwrap_or_else(|| Robot::default_damping_nms_rad(joint_stiffness_nm_rad)),
+        flange_link: f.or("flange_link", d.flange_link, out),
+        gravity_compensation: f.or("gravity_compensation", d.gravity_compensation, out),
+    };
+    f.finish(out);
+    robot
+}
+
+fn gripper(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Gripper {
+    let d = Gripper::default();
+    let gripper = Gripper {
+        urdf: f.req_path("urdf", out),
+        force_n: f.or("force_n", d.force_n, out),
+        speed_m_s: f.or("speed_m_s", d.speed_m_s, out),
+        pad_friction: f.or("pad_friction", d.pad_friction, out),
+        open_width_m: f.or("open_width_m", d.open_width_m, out),
+        tcp_link: f.or("tcp_link", d.tcp_link, out),
+    };
+    f.finish(out);
+    gripper
+}
+
+fn motion(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Motion {
+    let d = Motion::default();
+    let motion = Motion {
+        joint_speed_rad_s: f.or("joint_speed_rad_s", d.joint_speed_rad_s, out),
+        joint_accel_rad_s2: f.or("joint_accel_rad_s2", d.joint_accel_rad_s2, out),
+        cartesian_speed_m_s: f.or("cartesian_speed_m_s", d.cartesian_speed_m_s, out),
+        approach_height_m: f.or("approach_height_m", d.approach_height_m, out),
+        carry_clearance_m: f.or("carry_clearance_m", d.carry_clearance_m, out),
+    };
+    f.finish(out);
+    motion
+}
+
+fn limits(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Limits {
+    let d = Limits::default();
+    let limits = Limits {
+        task_timeout_s: f.or("task_timeout_s", d.task_timeout_s, out),
+        mission_timeout_s: f.or("mission_timeout_s", d.mission_timeout_s, out),
+    };
+    f.finish(out);
+    limits
+}
+
+fn verdict(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Verdict {
+    let d = Verdict::default();
+    let verdict = Verdict {
+        tolerance_xy_m: f.or("tolerance_xy_m", d.tolerance_xy_m, out),
+        tolerance_z_m: f.or("tolerance_z_m", d.tolerance_z_m, out),
+        tilt_tolerance_deg: f.or("tilt_tolerance_deg", d.tilt_tolerance_deg, out),
+        settle_s: f.or("settle_s", d.settle_s, out),
+        rest_speed_m_s: f.or("rest_speed_m_s", d.rest_speed_m_s, out),
+        disturb_tolerance_m: f.or("disturb_tolerance_m", d.disturb_tolerance_m, out),
+    };
+    f.finish(out);
+    verdict
+}
+
+fn perception(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Perception {
+    let d = Perception::default();
+    let perception = Perception {
+        position_noise_m: f.or("position_noise_m", d.position_noise_m, out),
+        yaw_noise_rad: f.or("yaw_noise_rad", d.yaw_noise_rad, out),
+    };
+    f.finish(out);
+    perception
+}
+
+fn perturb(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Perturb {
+    let d = Perturb::default();
+    let perturb = Perturb {
+        position_m: f.or("position_m", d.position_m, out),
+        yaw_rad: f.or("yaw_rad", d.yaw_rad, out),
+    };
+    f.finish(out);
+    perturb
+}
+
+fn table(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Table {
+    let d = Table::default();
+    let table = Table {
+        center_m: f.req("center_m", out).unwrap_or(d.center_m),
+        top_z_m: f.or("top_z_m", d.top_z_m, out),
+        size_m: f.or("size_m", d.size_m, out),
+        friction: f.or("friction", d.friction, out),
+    };
+    f.finish(out);
+    table
+}
+
+fn cube(mut f: Fields<'_>, name: &str, out: &mut Vec<Problem>) -> Cube {
+    let d = Cube::default();
+    let cube = Cube {
+        position_m: f.req("position_m", out).unwrap_or(d.position_m),
+        yaw_rad: f.or("yaw_rad", d.yaw_rad, out),
+        size_m: f.or("size_m", d.size_m, out),
+        mass_kg: f.or("mass_kg", d.mass_kg, out),
+        friction: f.or("friction", d.friction, out),
+        color_rgb: f.or("color_rgb", Cube::default_color_rgb(name), out),
+    };
+    f.finish(out);
+    cube
+}
+
+fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
+    let name = f.req::<String>("name", out).unwrap_or_default();
+    let tasks = f
+        .array_of_tables("tasks", true, out)
+        .into_iter()
+        .enumerate()
+        .map(|(t, task_fields)| {
+            let before = out.len();
+            let task = task(task_fields, out);
+            if out.len() > before {
+                broken.tasks.insert((m, t));
+            }
+            task
+        })
+        .collect();
+    f.finish(out);
+    Mission { name, tasks }
+}
+
+fn task(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Task {
+    let cube = f.req::<String>("cube", out).unwrap_or_default();
+    let table = f.opt::<String>("table", out);
+    let on = f.opt::<String>("on", out);
+    let at_m = f.opt::<[f64; 2]>("at_m", out);
+    let release_height_m = f.or("release_height_m", 0.0, out);
+    let offset_m = f.or("offset_m", [0.0, 0.0], out);
+    let table_given = f.has("table");
+    let on_given = f.has("on");
+    let place = match (table, on) {
+        (Some(table), None) if !on_given => Place::Table {
+            table,
+            at_m: at_m.unwrap_or([0.0, 0.0]),
+        },
+        (None, Some(on)) if !table_given => {
+            if f.has("at_m") {
+                out.push(Problem::new(
+                    f.key_path("at_m"),
+                    "only allowed with `table`; to offset a release on a cube use `offset_m`",
+                ));
+            }
+            Place::OnCube { on }
+        }
+        _ => {
+            if table_given && on_given {
+                out.push(Problem::new(
+                    f.path.clone(),
+                    "has both `table` and `on`: give exactly one",
+                ));
+            } else if !table_given && !on_given {
+                out.push(Problem::new(
+                    f.path.clone(),
+                    "needs a place: `table = \"NAME\"` or `on = \"CUBE\"`",
+                ));
+            }
+            // Otherwise the one given had the wrong type, already reported.
+            Place::OnCube { on: String::new() }
+        }
+    };
+    f.finish(out);
+    Task {
+        cube,
+        place,
+        release_height_m,
+        offset_m,
+    }
+}
+
+/// A value that can be read from TOML, reporting what is wrong at `path`.
+pub(crate) trait FromToml: Sized {
+    /// `Some` if `value` is acceptable; else a problem is pushed and `None` returned.
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self>;
+}
+
+impl FromToml for f64 {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        match value {
+            Value::Float(x) if x.is_finite() => Some(*x),
+            Value::Float(x) => {
+                out.push(Problem::new(
+                    path,
+                    format!("must be a finite number, got {}", number(*x)),
+                ));
+                None
+            }
+            // TOML integers are exact up to 2^53 as f64; beyond that a scene has other problems.
+            Value::Integer(i) => Some(*i as f64),
+            other => {
+                out.push(Problem::new(
+                    path,
+                    format!("expected a number, got {}", describe(other)),
+                ));
+                None
+            }
+        }
+    }
+}
+
+impl FromToml for i64 {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        match value {
+            Value::Integer(i) => Some(*i),
+            other => {
+                out.push(Problem::new(
+                    path,
+                    format!("expected an integer, got {}", describe(other)),
+                ));
+                None
+            }
+        }
+    }
+}
+
+impl FromToml for bool {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        match value {
+            Value::Boolean(b) => Some(*b),
+            other => {
+                out.push(Problem::new(
+                    path,
+                    format!("expected true or false, got {}", describe(other)),
+                ));
+                None
+            }
+        }
+    }
+}
+
+impl FromToml for String {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        match value {
+            Value::String(s) if s.is_empty() => {
+                out.push(Problem::new(path, "must not be empty"));
+                None
+            }
+            Value::String(s) => Some(s.clone()),
+            other => {
+                out.push(Problem::new(
+                    path,
+                    format!("expected a string, got {}", describe(other)),
+                ));
+                None
+            }
+        }
+    }
+}
+
+impl<const N: usize> FromToml for [f64; N] {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        let Value::Array(items) = value else {
+            out.push(Problem::new(
+                path,
+                format!("expected an array of {N} numbers, got {}", describe(value)),
+            ));
+            return None;
+        };
+        if items.len() != N {
+            out.push(Problem::new(
+                path,
+                format!("expected {N} numbers, got {}", items.len()),
+            ));
+            return None;
+        }
+        let mut result = [0.0; N];
+        let mut ok = true;
+        for (i, (slot, item)) in result.iter_mut().zip(items).enumerate() {
+            match f64::from_toml(item, &keys::index(path, i), out) {
+                Some(x) => *slot = x,
+                None => ok = false,
+            }
+        }
+        ok.then_some(result)
+    }
+}
+
+/// `x` as TOML spells it (`nan`, `inf`, `-inf`, `-0.05`, `1e300`).
+pub(crate) fn number(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_string()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.to_string()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// A short description of a value for "expected X, got Y".
+fn describe(value: &Value) -> String {
+    match value {
+        Value::String(s) => {
+            let shown: String = s.chars().take(40).collect();
+            let more = if s.chars().count() > 40 { "..." } else { "" };
+            format!("a string {:?}", shown + more)
+        }
+        Value::Integer(i) => format!("the integer {i}"),
+        Value::Float(x) => format!("the number {}", number(*x)),
+        Value::Boolean(b) => format!("the boolean {b}"),
+        Value::Datetime(_) => "a date-time".to_string(),
+        Value::Array(a) => format!("an array of {}", a.len()),
+        Value::Table(_) => "a table".to_string(),
+    }
+}
+
+/// The keys of one TOML table being read: remembers which keys the schema asked for, so that
+/// [`Fields::finish`] can report the rest as unknown.
+pub(crate) struct Fields<'t> {
+    path: String,
+    table: Option<&'t TomlTable>,
+    known: Vec<&'static str>,
+}
+
+impl<'t> Fields<'t> {
+    /// The table at `path`; `None` stands for an absent optional section (everything default).
+    fn new(path: String, table: Option<&'t TomlTable>) -> Self {
+        Self {
+            path,
+            table,
+            known: Vec::new(),
+        }
+    }
+
+    fn key_path(&self, key: &str) -> String {
+        keys::join(&self.path, key)
+    }
+
+    fn has(&self, key: &str) -> bool {
+        self.table.is_some_and(|t| t.contains_key(key))
+    }
+
+    /// The raw value of `key`, marking `key` as part of the schema.
+    fn raw(&mut self, key: &'static str) -> Option<&'t Value> {
+        self.known.push(key);
+        self.table.and_then(|t| t.get(key))
+    }
+
+    /// The raw value, reporting `missing key` if `required` and absent.
+    fn value(
+        &mut self,
+        key: &'static str,
+        required: bool,
+        out: &mut Vec<Problem>,
+    ) -> Option<&'t Value> {
+        let value = self.raw(key);
+        if value.is_none() && required {
+            out.push(Problem::new(self.key_path(key), "missing key"));
+        }
+        value
+    }
+
+    /// An optional value: `None` if absent or wrong (a problem is then pushed).
+    fn opt<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
+        let value = self.raw(key)?;
+        T::from_toml(value, &self.key_path(key), out)
+    }
+
+    /// An optional value, `default` if absent or wrong.
+    fn or<T: FromToml>(&mut self, key: &'static str, default: T, out: &mut Vec<Problem>) -> T {
+        self.opt(key, out).unwrap_or(default)
+    }
+
+    /// A required value: `None` (with a problem pushed) if absent or wrong.
+    fn req<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
+        let value = self.value(key, true, out)?;
+        T::from_toml(value, &self.key_path(key), out)
+    }
+
+    /// A required path; empty if absent or wrong.
+    fn req_path(&mut self, key: &'static str, out: &mut Vec<Problem>) -> PathBuf {
+        self.req::<String>(key, out)
+            .map(PathBuf::from)
+            .unwrap_or_default()
+    }
+
+    /// A sub-table. Absent: `None` with a problem if `required`, else an empty section.
+    fn section(
+        &mut self,
+        key: &'static str,
+        required: bool,
+        out: &mut Vec<Problem>,
+    ) -> Option<Fields<'t>> {
+        let path = self.key_path(key);
+        match self.value(key, required, out) {
+            None if required => None,
+            None => Some(Fields::new(path, None)),
+            Some(Value::Table(t)) => Some(Fields::new(path, Some(t))),
+            Some(other) => {
+                out.push(Problem::new(
+                    path,
+                    format!("expected a table, got {}", describe(other)),
+                ));
+                None
+            }
+        }
+    }
+
+    /// A required table of named tables (`[cubes.red]`, `[cubes.blue]`, ...), in name order.
+    fn map(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Vec<(String, Fields<'t>)> {
+        let Some(section) = self.section(key, true, out) else {
+            return Vec::new();
+        };
+        let Some(table) = section.table else {
+            return Vec::new();
+        };
+        if table.is_empty() {
+            out.push(Problem::new(
+                section.path.clone(),
+                "must list at least one entry",
+            ));
+        }
+        let mut items = Vec::new();
+        for (name, value) in table {
+            let path = keys::join(&section.path, name);
+            if name.is_empty() {
+                out.push(Problem::new(path.clone(), "a name must not be empty"));
+            }
+            match value {
+                Value::Table(t) => items.push((name.clone(), Fields::new(path, Some(t)))),
+                other => out.push(Problem::new(
+                    path,
+                    format!("expected a table, got {}", describe(other)),
+                )),
+            }
+        }
+        items
+    }
+
+    /// An array of tables (`[[missions]]`, `tasks = [{...}]`), each element's path `key[i]`.
+    fn array_of_tables(
+        &mut self,
+        key: &'static str,
+        required: bool,
+        out: &mut Vec<Problem>,
+    ) -> Vec<Fields<'t>> {
+        let path = self.key_path(key);
+        let Some(value) = self.value(key, required, out) else {
+            return Vec::new();
+        };
+        let Value::Array(items) = value else {
+            out.push(Problem::new(
+                path,
+                format!("expected an array of tables, got {}", describe(value)),
+            ));
+            return Vec::new();
+        };
+        if items.is_empty() {
+            out.push(Problem::new(path.clone(), "must list at least one entry"));
+        }
+        let mut fields = Vec::new();
+        for (i, item) in items.iter().enumerate() {
+            let item_path = keys::index(&path, i);
+            match item {
+                Value::Table(t) => fields.push(Fields::new(item_path, Some(t))),
+                other => out.push(Problem::new(
+                    item_path,
+                    format!("expected a table, got {}", describe(other)),
+                )),
+            }
+        }
+        fields
+    }
+
+    /// Reports every key of the table that the schema did not ask for.
+    fn finish(self, out: &mut Vec<Problem>) {
+        let Some(table) = self.table else {
+            return;
+        };
+        for key in table.keys() {
+            if self.known.iter().any(|k| k == key) {
+                continue;
+            }
+            let message = match closest(key, &self.known) {
+                Some(near) => format!("unknown key (did you mean `{near}`?)"),
+                None => format!("unknown key (expected one of: {})", self.known.join(", ")),
+            };
+            out.push(Problem::new(keys::join(&self.path, key), message));
+        }
+    }
+}
+
+/// The known key `key` is most likely a typo of: one it is the start of (a forgotten unit
+/// suffix: `force` for `force_n`), else the nearest by edit distance if close enough.
+fn closest<'k>(key: &str, known: &[&'k str]) -> Option<&'k str> {
+    if key.chars().count() >= 3 {
+        if let Some(k) = known.iter().find(|k| k.starts_with(key)) {
+            return Some(k);
+        }
+    }
+    let limit = (key.chars().count() / 3).clamp(1, 3);
+    known
+        .iter()
+        .map(|k| (edit_distance(key, k), *k))
+        .filter(|(d, _)| *d <= limit)
+        .min()
+        .map(|(_, k)| k)
+}
+
+/// Edit distance in characters (optimal string alignment: insertions, deletions,
+/// substitutions and swaps of neighbours each cost 1, so `tabel` is 1 from `table`).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let width = b.len() + 1;
+    // d[i * width + j] = distance between a[..i] and b[..j]
+    let mut d: Vec<usize> = vec![0; (a.len() + 1) * width];
+    let at = |i: usize, j: usize| i * width + j;
+    for i in 0..=a.len() {
+        if let Some(x) = d.get_mut(at(i, 0)) {
+            *x = i;
+        }
+    }
+    for j in 0..=b.len() {
+        if let Some(x) = d.get_mut(at(0, j)) {
+            *x = j;
+        }
+    }
+    let get = |d: &[usize], i: usize, j: usize| d.get(at(i, j)).copied().unwrap_or(usize::MAX / 2);
+    for (i, ca) in a.iter().enumerate() {
+        for (j, cb) in b.iter().enumerate() {
+            let (i1, j1) = (i + 1, j + 1);
+            let mut best = (get(&d, i, j) + usize::from(ca != cb))
+                .min(get(&d, i, j1) + 1)
+                .min(get(&d, i1, j) + 1);
+            if i > 0 && j > 0 && a.get(i - 1) == Some(cb) && b.get(j - 1) == Some(ca) {
+                best = best.min(get(&d, i - 1, j - 1) + 1);
+            }
+            if let Some(x) = d.get_mut(at(i1, j1)) {
+                *x = best;
+            }
+        }
+    }
+    get(&d, a.len(), b.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_is_levenshtein() {
+        assert_eq!(edit_distance("mass_kg", "mass_kg"), 0);
+        assert_eq!(edit_distance("mass_kgg", "mass_kg"), 1);
+        assert_eq!(edit_distance("mas_kq", "mass_kg"), 2);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("tabel", "table"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    #[test]
+    fn suggests_only_near_keys() {
+        let known = ["mass_kg", "size_m", "friction"];
+        assert_eq!(closest("mass", &known), Some("mass_kg"));
+        assert_eq!(closest("ma", &known), None);
+        assert_eq!(closest("mass_g", &known), Some("mass_kg"));
+        assert_eq!(closest("frction", &known), Some("friction"));
+        assert_eq!(closest("colour", &known), None);
+    }
+
+    #[test]
+    fn numbers_print_as_toml_spells_them() {
+        assert_eq!(number(f64::NAN), "nan");
+        assert_eq!(number(f64::NEG_INFINITY), "-inf");
+        assert_eq!(number(-0.05), "-0.05");
+        assert_eq!(number(20.0), "20.0");
+    }
+}
