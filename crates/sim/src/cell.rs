@@ -1,0 +1,972 @@
+//! The simulated cell: arm + gripper multibody, tables, cubes and floor in one rapier world.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+
+use control::GripperCommand;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use scene::Scene;
+
+use crate::SimError;
+use crate::convert::{iso_from_pose, na_from_vector, pose_from_iso, vector_from_na};
+use crate::description::{DEFAULT_LINK_MASS_KG, Description, IGNORED_ELEMENTS};
+
+/// The name of the arm's flange frame (ROS-Industrial: z out of the flange).
+pub const TOOL0_LINK: &str = "tool0";
+/// The name of the arm's mounting frame, placed at the scene's base pose.
+pub const BASE_LINK: &str = "base_link";
+/// The number of arm joints (the UR family).
+pub const ARM_DOF: usize = 6;
+
+/// Arm joint motor gains and the gripper's finger servo, with their defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServoGains {
+    /// Finger position-servo stiffness, N/m (default 1e4: 1 mm of error gives 10 N, so any
+    /// commanded force up to 40 N saturates within 4 mm of squeeze).
+    pub finger_stiffness_n_m: f64,
+    /// Finger servo damping, N s/m (default 100, about critical for a 45 g finger).
+    pub finger_damping_ns_m: f64,
+}
+
+impl Default for ServoGains {
+    fn default() -> Self {
+        Self {
+            finger_stiffness_n_m: 1e4,
+            finger_damping_ns_m: 100.0,
+        }
+    }
+}
+
+/// Fastest any body may move before the state counts as unstable, m/s.
+pub const MAX_SANE_SPEED_M_S: f64 = 20.0;
+
+/// Friction between robot links (other than the pads) and anything else.
+pub const ROBOT_FRICTION: f64 = 0.5;
+
+/// What a collider is made of; its index in `Materials::kinds` is the collider's user data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Material {
+    Robot,
+    Pad,
+    Table,
+    Cube(usize),
+}
+
+/// Exact pairwise friction, applied by a contact-modification hook.
+///
+/// rapier combines two colliders' coefficients with one rule per pair; no single rule yields
+/// the scene's numbers for every pair (pad-cube = `gripper.pad_friction`, cube-table =
+/// `cube.friction`, cube-cube = the smaller of the two cubes' `friction`). So every cube
+/// collider carries `MODIFY_SOLVER_CONTACTS` and the hook writes the coefficient of the pair.
+struct Materials {
+    pad_friction: f64,
+    cube_friction: Vec<f64>,
+}
+
+impl Materials {
+    const ROBOT: u128 = 0;
+    const PAD: u128 = 1;
+    const TABLE: u128 = 2;
+    const CUBE0: u128 = 3;
+
+    fn tag(m: Material) -> u128 {
+        match m {
+            Material::Robot => Self::ROBOT,
+            Material::Pad => Self::PAD,
+            Material::Table => Self::TABLE,
+            Material::Cube(i) => Self::CUBE0 + i as u128,
+        }
+    }
+
+    fn material(tag: u128) -> Material {
+        match tag {
+            Self::PAD => Material::Pad,
+            Self::TABLE => Material::Table,
+            t if t >= Self::CUBE0 => Material::Cube((t - Self::CUBE0) as usize),
+            _ => Material::Robot,
+        }
+    }
+
+    fn friction(&self, a: Material, b: Material) -> f64 {
+        use Material::*;
+        match (a, b) {
+            (Cube(i), Cube(j)) => self.cube_friction[i].min(self.cube_friction[j]),
+            (Cube(_), Pad) | (Pad, Cube(_)) => self.pad_friction,
+            (Cube(i), _) | (_, Cube(i)) => self.cube_friction[i],
+            _ => ROBOT_FRICTION,
+        }
+    }
+}
+
+impl PhysicsHooks for Materials {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        let a = Self::material(context.colliders[context.collider1].user_data);
+        let b = Self::material(context.colliders[context.collider2].user_data);
+        let mu = self.friction(a, b) as f32;
+        if let Some(rigid) = context.rigid_mut() {
+            *rigid.friction = mu;
+        }
+    }
+}
+
+/// One movable joint of the multibody: its handle and which generalized coordinate it is.
+#[derive(Clone, Copy, Debug)]
+struct JointRef {
+    handle: MultibodyJointHandle,
+    /// Index into `MultibodyJoint::coords()`: 0 (LinX) for prismatic, 3 (AngX) for revolute.
+    coord: usize,
+    axis: JointAxis,
+}
+
+/// A coupled finger: `q = multiplier * q_driver + offset` (`<mimic>`).
+#[derive(Clone, Copy, Debug)]
+struct Follower {
+    joint: JointRef,
+    multiplier: f64,
+    offset: f64,
+}
+
+/// A dynamic cube.
+#[derive(Clone, Debug)]
+struct CubeBody {
+    name: String,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    size_m: f64,
+}
+
+/// The simulated cell. Built from a validated [`Scene`]; all mutable state lives here.
+pub struct Cell {
+    world: PhysicsWorld,
+    materials: Materials,
+    step: u64,
+    arm: [JointRef; ARM_DOF],
+    arm_names: [String; ARM_DOF],
+    arm_effort: [f64; ARM_DOF],
+    arm_stiffness: f64,
+    arm_damping: f64,
+    driver: JointRef,
+    followers: Vec<Follower>,
+    driver_range_m: [f64; 2],
+    gripper_command: GripperCommand,
+    /// The rate-limited driver target (m), what the finger servo tracks.
+    driver_target_m: f64,
+    gains: ServoGains,
+    pad_colliders: Vec<ColliderHandle>,
+    robot_colliders: Vec<ColliderHandle>,
+    table_colliders: Vec<(String, ColliderHandle)>,
+    cubes: Vec<CubeBody>,
+    body_names: HashMap<RigidBodyHandle, String>,
+    tool0: (RigidBodyHandle, Isometry3<f64>),
+    tcp: (RigidBodyHandle, Isometry3<f64>),
+    world_from_base: Isometry3<f64>,
+    tool0_from_tcp: Isometry3<f64>,
+    warnings: Vec<String>,
+}
+
+fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
+    SimError::Build {
+        element: body.to_string(),
+        message: message.into(),
+    }
+}
+
+impl Cell {
+    /// Builds the cell: floor, tables, cubes, and the arm with the gripper on `tool0`, put in
+    /// the scene's home pose before the first step.
+    pub fn new(scene: &Scene) -> Result<Self, SimError> {
+        Self::with_search_path(scene, &[])
+    }
+
+    /// Like [`Cell::new`], with extra folders to resolve `package://` mesh paths.
+    pub fn with_search_path(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
+        let mut arm = Description::load(&scene.robot.urdf, search_path)?;
+        let gripper = Description::load(&scene.gripper.urdf, search_path)?;
+        if !arm.has_link(TOOL0_LINK) {
+            return Err(SimError::Urdf {
+                path: arm.path.clone(),
+                element: format!("link '{TOOL0_LINK}'"),
+                message: "missing: the arm needs a flange frame named tool0".into(),
+            });
+        }
+        if !arm.has_link(BASE_LINK) {
+            return Err(SimError::Urdf {
+                path: arm.path.clone(),
+                element: format!("link '{BASE_LINK}'"),
+                message: "missing: the arm is mounted by its base_link".into(),
+            });
+        }
+        if !gripper.has_link(&scene.gripper.tcp_link) {
+            return Err(SimError::Urdf {
+                path: gripper.path.clone(),
+                element: format!("link '{}'", scene.gripper.tcp_link),
+                message: "missing: gripper.tcp_link names the TCP frame".into(),
+            });
+        }
+        let arm_chain: Vec<_> = arm
+            .movable_joints_to(TOOL0_LINK)
+            .into_iter()
+            .cloned()
+            .collect();
+        if arm_chain.len() != ARM_DOF {
+            return Err(SimError::Urdf {
+                path: arm.path.clone(),
+                element: format!("chain to '{TOOL0_LINK}'"),
+                message: format!(
+                    "has {} movable joints, a UR arm has {ARM_DOF}",
+                    arm_chain.len()
+                ),
+            });
+        }
+        let gripper_path = gripper.path.clone();
+        let gripper_joints: Vec<_> = gripper
+            .robot
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != rapier3d_urdf::urdf_rs::JointType::Fixed)
+            .cloned()
+            .collect();
+        let driver_joint = gripper_joints
+            .iter()
+            .find(|j| j.mimic.is_none())
+            .cloned()
+            .ok_or_else(|| SimError::Urdf {
+                path: gripper_path.clone(),
+                element: "robot".into(),
+                message: "has no driven finger joint (every movable joint has <mimic>)".into(),
+            })?;
+        if driver_joint.joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
+            return Err(SimError::Urdf {
+                path: gripper_path.clone(),
+                element: format!("joint '{}'", driver_joint.name),
+                message: "the driven finger joint must be prismatic (width = sum of finger joints)"
+                    .into(),
+            });
+        }
+        let finger_links: Vec<String> = gripper_joints
+            .iter()
+            .map(|j| j.child.link.clone())
+            .collect();
+        arm.attach(&gripper, &scene.robot.flange_link)?;
+        let mut warnings = std::mem::take(&mut arm.warnings);
+        warnings.push(format!("URDF elements not modelled: {IGNORED_ELEMENTS}"));
+
+        let physics = &scene.physics;
+        let mut world = PhysicsWorld::new();
+        world.gravity = vector_from_na(&Vector3::from(physics.gravity_m_s2));
+        let params = &mut world.integration_parameters;
+        params.dt = physics.dt_s as f32;
+        params.num_solver_iterations = physics.solver_iterations;
+        let softness = SpringCoefficients::new(
+            physics.contact_natural_frequency_hz as f32,
+            physics.contact_damping_ratio as f32,
+        );
+        params.contact_softness = softness;
+        params.static_contact_softness = softness;
+
+        let materials = Materials {
+            pad_friction: scene.gripper.pad_friction,
+            cube_friction: scene.cubes.values().map(|c| c.friction).collect(),
+        };
+        let mut body_names = HashMap::new();
+
+        // Floor: the top face at z = 0, so anything that falls off a table lands on it.
+        let floor =
+            world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.05)));
+        let floor_collider = world.insert_collider(
+            ColliderBuilder::cuboid(10.0, 10.0, 0.05)
+                .friction(ROBOT_FRICTION as f32)
+                .user_data(Materials::tag(Material::Table)),
+            Some(floor),
+        );
+        body_names.insert(floor, "floor".to_string());
+        let mut table_colliders = vec![("floor".to_string(), floor_collider)];
+
+        // Tables: solid blocks from the floor to their top.
+        for (name, table) in &scene.tables {
+            let half = [
+                table.size_m[0] / 2.0,
+                table.size_m[1] / 2.0,
+                table.top_z_m / 2.0,
+            ];
+            let body = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
+                table.center_m[0] as f32,
+                table.center_m[1] as f32,
+                half[2] as f32,
+            )));
+            let collider = world.insert_collider(
+                ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
+                    .friction(ROBOT_FRICTION as f32)
+                    .user_data(Materials::tag(Material::Table)),
+                Some(body),
+            );
+            body_names.insert(body, format!("table {name}"));
+            table_colliders.push((name.clone(), collider));
+        }
+
+        // Cubes: dynamic boxes; their mass gives the inertia of a uniform cube.
+        let mut cubes = Vec::new();
+        for (i, (name, cube)) in scene.cubes.iter().enumerate() {
+            let world_from_cube = Isometry3::from_parts(
+                Translation3::from(Vector3::from(cube.position_m)),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
+            );
+            let body = world
+                .insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+            let h = (cube.size_m / 2.0) as f32;
+            let collider = world.insert_collider(
+                ColliderBuilder::cuboid(h, h, h)
+                    .mass(cube.mass_kg as f32)
+                    .friction(cube.friction as f32)
+                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                    .user_data(Materials::tag(Material::Cube(i))),
+                Some(body),
+            );
+            body_names.insert(body, format!("cube {name}"));
+            cubes.push(CubeBody {
+                name: name.clone(),
+                body,
+                collider,
+                size_m: cube.size_m,
+            });
+        }
+
+        // The robot: URDF -> one multibody with a fixed root at the scene's base pose.
+        let world_from_base_link = Isometry3::from_parts(
+            Translation3::from(Vector3::from(scene.robot.base_position_m)),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), scene.robot.base_yaw_rad),
+        );
+        let root_from_links = arm.root_from_links_at_zero();
+        let root_from_base_link = root_from_links
+            .get(BASE_LINK)
+            .copied()
+            .unwrap_or_else(Isometry3::identity);
+        let world_from_root = world_from_base_link * root_from_base_link.inverse();
+        let options = UrdfLoaderOptions {
+            make_roots_fixed: true,
+            collider_blueprint: ColliderBuilder::default()
+                .density(0.0)
+                .friction(ROBOT_FRICTION as f32)
+                .user_data(Materials::tag(Material::Robot)),
+            // Gravity compensation of the robot's own links (what a UR controller does) is
+            // modelled exactly: no gravity on robot links. Held cubes keep their weight. With
+            // gravity on the links and 4 solver iterations, a held cube climbed 2.2 mm/s
+            // between the pads (solver drift growing with g); compensated, 0.05 mm/s.
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false).gravity_scale(
+                if scene.robot.gravity_compensation {
+                    0.0
+                } else {
+                    1.0
+                },
+            ),
+            ..UrdfLoaderOptions::default()
+        };
+        // Links with colliders but no mass would make the mass matrix singular.
+        let mut robot_description = arm.robot.clone();
+        for link in &mut robot_description.links {
+            if link.inertial.mass.value == 0.0 && !link.collision.is_empty() {
+                let i = DEFAULT_LINK_MASS_KG * 1e-4;
+                link.inertial.mass.value = DEFAULT_LINK_MASS_KG;
+                link.inertial.inertia.ixx = i;
+                link.inertial.inertia.iyy = i;
+                link.inertial.inertia.izz = i;
+            }
+        }
+        let mut urdf_robot =
+            UrdfRobot::from_robot(&robot_description, options, std::path::Path::new("/"));
+        let link_names: Vec<String> = urdf_robot
+            .links
+            .iter()
+            .map(|l| robot_description.links[l.urdf_link_index].name.clone())
+            .collect();
+        // Place every body at its link's pose with all joints at zero. (When the loader
+        // squeezes an empty root link away, the new root loses the dropped joint's origin;
+        // placing each body from the URDF tree here does not depend on that.)
+        for (link, name) in urdf_robot.links.iter_mut().zip(&link_names) {
+            let world_from_link = world_from_root * root_from_links[name];
+            link.body
+                .set_position(pose_from_iso(&world_from_link), false);
+        }
+        let joint_sources: Vec<Vec<usize>> = urdf_robot
+            .joints
+            .iter()
+            .map(|j| {
+                let mut v = vec![j.urdf_joint_index];
+                v.extend(&j.merged_urdf_joint_indices);
+                v
+            })
+            .collect();
+        let handles = urdf_robot.insert_using_multibody_joints(
+            &mut world.bodies,
+            &mut world.colliders,
+            &mut world.multibody_joints,
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+        );
+        let mut link_body: BTreeMap<String, RigidBodyHandle> = BTreeMap::new();
+        let mut robot_colliders = Vec::new();
+        let mut pad_colliders = Vec::new();
+        for (name, link) in link_names.iter().zip(&handles.links) {
+            link_body.insert(name.clone(), link.body);
+            body_names.insert(link.body, format!("link {name}"));
+            for c in &link.colliders {
+                if finger_links.contains(name) {
+                    if let Some(collider) = world.colliders.get_mut(c.handle) {
+                        collider.user_data = Materials::tag(Material::Pad);
+                    }
+                    pad_colliders.push(c.handle);
+                } else {
+                    robot_colliders.push(c.handle);
+                }
+            }
+        }
+        let find_joint = |name: &str| -> Option<JointRef> {
+            let index = robot_description
+                .joints
+                .iter()
+                .position(|j| j.name == name)?;
+            let k = joint_sources.iter().position(|s| s.contains(&index))?;
+            let handle = handles.joints[k].joint?;
+            let prismatic = robot_description.joints[index].joint_type
+                == rapier3d_urdf::urdf_rs::JointType::Prismatic;
+            Some(JointRef {
+                handle,
+                coord: if prismatic { 0 } else { 3 },
+                axis: if prismatic {
+                    JointAxis::LinX
+                } else {
+                    JointAxis::AngX
+                },
+            })
+        };
+        let missing = |name: &str| dyn_err(name, "joint was not turned into a multibody joint");
+        let mut arm_refs = Vec::with_capacity(ARM_DOF);
+        for joint in &arm_chain {
+            arm_refs.push(find_joint(&joint.name).ok_or_else(|| missing(&joint.name))?);
+        }
+        let arm_joints: [JointRef; ARM_DOF] = arm_refs
+            .try_into()
+            .map_err(|_| dyn_err("arm", "wrong number of joints"))?;
+        let arm_names: [String; ARM_DOF] = std::array::from_fn(|i| arm_chain[i].name.clone());
+        let arm_effort: [f64; ARM_DOF] = std::array::from_fn(|i| arm_chain[i].limit.effort);
+        let driver = find_joint(&driver_joint.name).ok_or_else(|| missing(&driver_joint.name))?;
+        let mut followers = Vec::new();
+        for joint in &gripper_joints {
+            let Some(mimic) = &joint.mimic else { continue };
+            if mimic.joint != driver_joint.name {
+                return Err(SimError::Urdf {
+                    path: gripper_path.clone(),
+                    element: format!("joint '{}' <mimic>", joint.name),
+                    message: format!("must mimic the driven joint '{}'", driver_joint.name),
+                });
+            }
+            followers.push(Follower {
+                joint: find_joint(&joint.name).ok_or_else(|| missing(&joint.name))?,
+                multiplier: mimic.multiplier.unwrap_or(1.0),
+                offset: mimic.offset.unwrap_or(0.0),
+            });
+        }
+
+        // Frames squeezed away by the loader (tool0, the TCP): find the nearest ancestor
+        // link that became a body, and the fixed offset from it.
+        let frame = |name: &str| -> Result<(RigidBodyHandle, Isometry3<f64>), SimError> {
+            let mut cur = name.to_string();
+            loop {
+                if let Some(body) = link_body.get(&cur) {
+                    let offset = root_from_links[&cur].inverse() * root_from_links[name];
+                    return Ok((*body, offset));
+                }
+                let parent = robot_description
+                    .joints
+                    .iter()
+                    .find(|j| j.child.link == cur)
+                    .map(|j| j.parent.link.clone())
+                    .ok_or_else(|| dyn_err(name, "frame has no body above it"))?;
+                cur = parent;
+            }
+        };
+        let tool0 = frame(TOOL0_LINK)?;
+        let tcp = frame(&scene.gripper.tcp_link)?;
+        // DH base = base_link rotated by pi about z (ROS-Industrial convention).
+        let world_from_base = world_from_base_link * kinematics::base_link_from_base();
+        let tool0_from_tcp =
+            root_from_links[TOOL0_LINK].inverse() * root_from_links[&scene.gripper.tcp_link];
+
+        let driver_urdf_limits = [driver_joint.limit.lower, driver_joint.limit.upper];
+        let mut cell = Self {
+            world,
+            materials,
+            step: 0,
+            arm: arm_joints,
+            arm_names,
+            arm_effort,
+            arm_stiffness: scene.robot.joint_stiffness_nm_rad,
+            arm_damping: scene.robot.joint_damping_nms_rad,
+            driver,
+            followers,
+            driver_range_m: driver_urdf_limits,
+            gripper_command: GripperCommand {
+                width_m: 0.0,
+                force_n: scene.gripper.force_n,
+                speed_m_s: scene.gripper.speed_m_s,
+            },
+            driver_target_m: 0.0,
+            gains: ServoGains::default(),
+            pad_colliders,
+            robot_colliders,
+            table_colliders,
+            cubes,
+            body_names,
+            tool0,
+            tcp,
+            world_from_base,
+            tool0_from_tcp,
+            warnings,
+        };
+        cell.couple_fingers();
+        cell.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
+        Ok(cell)
+    }
+
+    /// Adds the `<mimic>` couplings as multibody DOF couplings.
+    fn couple_fingers(&mut self) {
+        let driver = self.driver;
+        let Some((_, driver_link)) = self.world.multibody_joints.get(driver.handle) else {
+            return;
+        };
+        for f in &self.followers {
+            let Some((mb, follower_link)) = self.world.multibody_joints.get_mut(f.joint.handle)
+            else {
+                continue;
+            };
+            mb.add_dof_coupling(MultibodyDofCoupling {
+                link1: driver_link,
+                dof1: 0,
+                axis1: driver.coord,
+                link2: follower_link,
+                dof2: 0,
+                axis2: f.joint.coord,
+                coeff: f.multiplier as f32,
+                offset: f.offset as f32,
+            });
+        }
+    }
+
+    /// Puts the arm in `q` and the fingers at `width_m` before the first step (a multibody
+    /// is inserted at q = 0; one started outside its limits explodes).
+    fn set_start_pose(&mut self, q: &[f64; ARM_DOF], width_m: f64) -> Result<(), SimError> {
+        let driver_q = self.driver_for_width(width_m);
+        let mut targets: Vec<(JointRef, f64, String)> = self
+            .arm
+            .iter()
+            .zip(q)
+            .zip(&self.arm_names)
+            .map(|((j, q), n)| (*j, *q, n.clone()))
+            .collect();
+        targets.push((self.driver, driver_q, "gripper driver".into()));
+        for f in &self.followers {
+            targets.push((
+                f.joint,
+                f.multiplier * driver_q + f.offset,
+                "gripper follower".into(),
+            ));
+        }
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(self.driver.handle) else {
+            return Err(dyn_err("robot", "multibody missing"));
+        };
+        let mut disp = vec![0.0f32; mb.ndofs()];
+        for (joint, value, name) in &targets {
+            let Some((mb, link_id)) = self.world.multibody_joints.get(joint.handle) else {
+                return Err(dyn_err(name, "joint missing from the multibody"));
+            };
+            let Some(link) = mb.link(link_id) else {
+                return Err(dyn_err(name, "link missing from the multibody"));
+            };
+            let limits = link.joint.data.limits(joint.axis).map(|l| [l.min, l.max]);
+            if let Some([lo, hi]) = limits {
+                let v = *value as f32;
+                if v < lo - 1e-6 || v > hi + 1e-6 {
+                    return Err(SimError::StartOutsideLimits {
+                        joint: name.clone(),
+                        value: *value,
+                        lower: f64::from(lo),
+                        upper: f64::from(hi),
+                    });
+                }
+            }
+            let current = link.joint.coords()[joint.coord];
+            disp[link.assembly_id()] = *value as f32 - current;
+        }
+        let bodies = &mut self.world.bodies;
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(self.driver.handle) else {
+            return Err(dyn_err("robot", "multibody missing"));
+        };
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(bodies, true);
+        mb.update_rigid_bodies(bodies, true);
+        self.driver_target_m = driver_q;
+        self.gripper_command.width_m = width_m;
+        let q_now = self.arm_q();
+        self.set_arm_targets(&q_now, &[0.0; ARM_DOF]);
+        self.apply_gripper_servo(0.0);
+        Ok(())
+    }
+
+    fn driver_for_width(&self, width_m: f64) -> f64 {
+        // width = q_driver + sum(multiplier * q_driver + offset) for prismatic fingers.
+        let gain = 1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>();
+        let offset: f64 = self.followers.iter().map(|f| f.offset).sum();
+        let q = (width_m - offset) / gain;
+        q.clamp(self.driver_range_m[0], self.driver_range_m[1])
+    }
+
+    fn joint_coord(&self, joint: &JointRef) -> f64 {
+        self.world
+            .multibody_joints
+            .get(joint.handle)
+            .and_then(|(mb, link)| mb.link(link))
+            .map(|l| f64::from(l.joint.coords()[joint.coord]))
+            .unwrap_or(f64::NAN)
+    }
+
+    fn joint_rate(&self, joint: &JointRef) -> f64 {
+        self.world
+            .multibody_joints
+            .get(joint.handle)
+            .and_then(|(mb, link_id)| mb.link(link_id).map(|l| mb.joint_velocity(l)))
+            .and_then(|v| v.get(0).copied())
+            .map(f64::from)
+            .unwrap_or(f64::NAN)
+    }
+
+    fn set_motor(&mut self, joint: JointRef, pos: f64, vel: f64, k: f64, c: f64, max: f64) {
+        if let Some((mb, link_id)) = self.world.multibody_joints.get_mut(joint.handle)
+            && let Some(link) = mb.link_mut(link_id)
+        {
+            let data = &mut link.joint.data;
+            data.set_motor_model(joint.axis, MotorModel::ForceBased);
+            data.set_motor(joint.axis, pos as f32, vel as f32, k as f32, c as f32);
+            data.set_motor_max_force(joint.axis, max as f32);
+        }
+    }
+
+    /// Arm joint positions, rad, in chain order (`shoulder_pan_joint` first).
+    pub fn arm_q(&self) -> [f64; ARM_DOF] {
+        std::array::from_fn(|i| self.joint_coord(&self.arm[i]))
+    }
+
+    /// Arm joint velocities, rad/s.
+    pub fn arm_qd(&self) -> [f64; ARM_DOF] {
+        std::array::from_fn(|i| self.joint_rate(&self.arm[i]))
+    }
+
+    /// The arm joints' URDF names, in chain order.
+    pub fn arm_joint_names(&self) -> &[String; ARM_DOF] {
+        &self.arm_names
+    }
+
+    /// Sets the arm's position-mode motor targets: torque = k (q_target - q) + c (qd_target -
+    /// qd), limited to each joint's URDF effort.
+    pub fn set_arm_targets(&mut self, q_target: &[f64; ARM_DOF], qd_target: &[f64; ARM_DOF]) {
+        for i in 0..ARM_DOF {
+            let (k, c, max) = (self.arm_stiffness, self.arm_damping, self.arm_effort[i]);
+            self.set_motor(self.arm[i], q_target[i], qd_target[i], k, c, max);
+        }
+    }
+
+    /// Commands the gripper: the fingers move toward `width_m` at `speed_m_s`, each pushing
+    /// with at most `force_n`.
+    pub fn command_gripper(&mut self, command: &GripperCommand) {
+        if command.width_m != self.gripper_command.width_m {
+            // A new goal: the ramp starts where the fingers are, not where the last ramp
+            // ended (after a grasp that is 0, far inside the object).
+            self.driver_target_m = self.joint_coord(&self.driver);
+        }
+        self.gripper_command = *command;
+    }
+
+    /// The last gripper command.
+    pub fn gripper_command(&self) -> GripperCommand {
+        self.gripper_command
+    }
+
+    /// Width between the pads, m (sum of the prismatic finger joints).
+    pub fn gripper_width_m(&self) -> f64 {
+        self.joint_coord(&self.driver)
+            + self
+                .followers
+                .iter()
+                .map(|f| self.joint_coord(&f.joint))
+                .sum::<f64>()
+    }
+
+    /// Rate of change of the pad width, m/s.
+    pub fn gripper_width_rate_m_s(&self) -> f64 {
+        self.joint_rate(&self.driver)
+            + self
+                .followers
+                .iter()
+                .map(|f| self.joint_rate(&f.joint))
+                .sum::<f64>()
+    }
+
+    /// Moves the rate-limited finger target one step and writes the finger motors.
+    fn apply_gripper_servo(&mut self, dt: f64) {
+        let cmd = self.gripper_command;
+        let goal = self.driver_for_width(cmd.width_m);
+        let gain = 1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>();
+        let max_step = cmd.speed_m_s.max(0.0) / gain * dt;
+        let delta = (goal - self.driver_target_m).clamp(-max_step, max_step);
+        self.driver_target_m += delta;
+        let rate = if dt > 0.0 { delta / dt } else { 0.0 };
+        let (k, c, f) = (
+            self.gains.finger_stiffness_n_m,
+            self.gains.finger_damping_ns_m,
+            cmd.force_n.max(0.0),
+        );
+        let target = self.driver_target_m;
+        self.set_motor(self.driver, target, rate, k, c, f);
+        for follower in self.followers.clone() {
+            let t = follower.multiplier * target + follower.offset;
+            self.set_motor(follower.joint, t, follower.multiplier * rate, k, c, f);
+        }
+    }
+
+    /// Advances the world by one fixed step, then checks that the state is finite and sane.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = f64::from(self.world.integration_parameters.dt);
+        self.apply_gripper_servo(dt);
+        self.world.step_with_events(&self.materials, &());
+        self.step += 1;
+        self.check_state()
+    }
+
+    fn check_state(&self) -> Result<(), SimError> {
+        for (handle, body) in self.world.bodies.iter() {
+            if !body.is_dynamic() {
+                continue;
+            }
+            let p = body.translation();
+            let v = body.linvel();
+            let w = body.angvel();
+            let name = || self.body_names.get(&handle).cloned().unwrap_or_default();
+            if !(p.is_finite() && v.is_finite() && w.is_finite()) {
+                return Err(SimError::NonFinite {
+                    step: self.step,
+                    body: name(),
+                });
+            }
+            let speed = f64::from(v.length());
+            if speed > MAX_SANE_SPEED_M_S {
+                return Err(SimError::Unstable {
+                    step: self.step,
+                    body: name(),
+                    speed_m_s: speed,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.step as f64 * self.dt_s()
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// The fixed step, s.
+    pub fn dt_s(&self) -> f64 {
+        f64::from(self.world.integration_parameters.dt)
+    }
+
+    /// The DH `base` frame of the arm in the world (`base_link` rotated by pi about z).
+    pub fn world_from_base(&self) -> Isometry3<f64> {
+        self.world_from_base
+    }
+
+    /// The flange frame `tool0` as simulated (read from the rapier bodies).
+    pub fn world_from_tool0(&self) -> Isometry3<f64> {
+        self.body_pose(self.tool0.0) * self.tool0.1
+    }
+
+    /// The gripper TCP as simulated.
+    pub fn world_from_tcp(&self) -> Isometry3<f64> {
+        self.body_pose(self.tcp.0) * self.tcp.1
+    }
+
+    /// `tool0` -> TCP as designed in the URDFs (exact, `f64`): the kinematic model's tool.
+    pub fn tool0_from_tcp(&self) -> Isometry3<f64> {
+        self.tool0_from_tcp
+    }
+
+    fn body_pose(&self, handle: RigidBodyHandle) -> Isometry3<f64> {
+        self.world
+            .bodies
+            .get(handle)
+            .map(|b| iso_from_pose(b.position()))
+            .unwrap_or_else(Isometry3::identity)
+    }
+
+    /// Names of the cubes, in scene order.
+    pub fn cube_names(&self) -> impl Iterator<Item = &str> {
+        self.cubes.iter().map(|c| c.name.as_str())
+    }
+
+    /// Ground-truth pose of a cube (`world_from_cube`), if it exists. Read only: nothing in
+    /// this crate's public API writes cube state.
+    pub fn cube_pose(&self, name: &str) -> Option<Isometry3<f64>> {
+        let cube = self.cubes.iter().find(|c| c.name == name)?;
+        Some(self.body_pose(cube.body))
+    }
+
+    /// A cube's linear and angular speed (m/s, rad/s).
+    pub fn cube_speed(&self, name: &str) -> Option<(f64, f64)> {
+        let cube = self.cubes.iter().find(|c| c.name == name)?;
+        let body = self.world.bodies.get(cube.body)?;
+        Some((
+            f64::from(body.linvel().length()),
+            f64::from(body.angvel().length()),
+        ))
+    }
+
+    /// A cube's edge length, m.
+    pub fn cube_size_m(&self, name: &str) -> Option<f64> {
+        self.cubes.iter().find(|c| c.name == name).map(|c| c.size_m)
+    }
+
+    /// Normal contact force between the pads and the cubes, per pad collider, N (the solver's
+    /// contact impulses divided by dt).
+    pub fn pad_forces_n(&self) -> Vec<f64> {
+        let dt = self.dt_s();
+        self.pad_colliders
+            .iter()
+            .map(|pad| {
+                self.cubes
+                    .iter()
+                    .filter_map(|c| self.world.narrow_phase.contact_pair(*pad, c.collider))
+                    .map(|pair| f64::from(pair.total_impulse_magnitude()) / dt)
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Names of cubes that touch a pad now.
+    pub fn cubes_touching_pads(&self) -> Vec<&str> {
+        self.cubes
+            .iter()
+            .filter(|c| {
+                self.pad_colliders.iter().any(|pad| {
+                    self.world
+                        .narrow_phase
+                        .contact_pair(*pad, c.collider)
+                        .is_some_and(|p| p.has_any_active_contact())
+                })
+            })
+            .map(|c| c.name.as_str())
+            .collect()
+    }
+
+    /// Robot parts (links, pads) in contact with a table or the floor now, as
+    /// `(robot body, table)` names. The base link resting on its table does not count.
+    pub fn robot_table_contacts(&self) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        for robot in self.robot_colliders.iter().chain(&self.pad_colliders) {
+            let Some(collider) = self.world.colliders.get(*robot) else {
+                continue;
+            };
+            let Some(parent) = collider.parent() else {
+                continue;
+            };
+            if self
+                .world
+                .bodies
+                .get(parent)
+                .is_some_and(|b| !b.is_dynamic())
+            {
+                continue;
+            }
+            for (table, handle) in &self.table_colliders {
+                let Some(pair) = self.world.narrow_phase.contact_pair(*robot, *handle) else {
+                    continue;
+                };
+                if let Some((_, contact)) = pair.find_deepest_contact()
+                    && contact.dist <= 0.0
+                {
+                    let body = self.body_names.get(&parent).cloned().unwrap_or_default();
+                    let at = self.body_pose(parent).translation.vector;
+                    out.push((
+                        body,
+                        format!(
+                            "{table} (depth {:.1} mm, body at ({:.3}, {:.3}, {:.3}))",
+                            -contact.dist * 1e3,
+                            at.x,
+                            at.y,
+                            at.z
+                        ),
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// What the loader tolerated or ignored (for the report).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// A hash of the whole dynamic state (every body's pose and velocity bits, and the step):
+    /// the same scene and binary give the same hash.
+    pub fn state_hash(&self) -> u64 {
+        let mut h = Fnv64::new();
+        h.write(&self.step.to_le_bytes());
+        for (_, body) in self.world.bodies.iter() {
+            let p = body.position();
+            for x in [
+                p.translation.x,
+                p.translation.y,
+                p.translation.z,
+                p.rotation.x,
+                p.rotation.y,
+                p.rotation.z,
+                p.rotation.w,
+            ] {
+                h.write(&x.to_bits().to_le_bytes());
+            }
+            let v = body.linvel();
+            let w = body.angvel();
+            for x in [v.x, v.y, v.z, w.x, w.y, w.z] {
+                h.write(&x.to_bits().to_le_bytes());
+            }
+        }
+        h.finish()
+    }
+
+    /// The world's gravity, m/s^2.
+    pub fn gravity_m_s2(&self) -> Vector3<f64> {
+        na_from_vector(self.world.gravity)
+    }
+}
+
+/// FNV-1a, 64 bit: a tiny, stable hash (std's hasher is not guaranteed stable across releases).
+struct Fnv64(u64);
+
+impl Fnv64 {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u64::from(*b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}

@@ -1,0 +1,287 @@
+//! Simulation tests of the cell: the arm holds and matches the DH model, the gripper squeezes
+//! with the commanded force, cubes rest, and third-party or broken URDFs load or fail cleanly.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::{Path, PathBuf};
+
+use kinematics::UrModel;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use scene::Scene;
+use sim::{Cell, GripperCommand, SimError};
+
+/// Joint hold tolerance under gravity (issue: 0.1 deg per joint over 10 s).
+const HOLD_TOLERANCE_RAD: f64 = 0.1 * PI / 180.0;
+/// Simulated vs DH flange pose: position and angle.
+const FK_TOLERANCE_M: f64 = 1e-3;
+const FK_TOLERANCE_RAD: f64 = 0.1 * PI / 180.0;
+/// Resting cubes may drift at most this much in 10 s.
+const REST_DRIFT_M: f64 = 1e-4;
+/// Measured squeeze force within this fraction of the command.
+const FORCE_TOLERANCE: f64 = 0.10;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn shared() -> PathBuf {
+    repo().join("../shared")
+}
+
+fn default_scene(overrides: &[String]) -> Scene {
+    Scene::load(&repo().join("scenes/default.toml"), overrides).expect("default scene loads")
+}
+
+fn q_override(q: &[f64; 6]) -> String {
+    format!(
+        "robot.home_q_rad=[{}]",
+        q.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    )
+}
+
+fn run_for(cell: &mut Cell, seconds: f64) {
+    let steps = (seconds / cell.dt_s()).round() as usize;
+    for _ in 0..steps {
+        cell.step().expect("stable step");
+    }
+}
+
+#[test]
+fn arm_holds_home_pose_under_gravity_for_10_s() {
+    // Without the controller's gravity compensation: the motors alone hold the links' weight.
+    let scene = default_scene(&["robot.gravity_compensation=false".into()]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let home = scene.robot.home_q_rad;
+    run_for(&mut cell, 10.0);
+    let q = cell.arm_q();
+    for i in 0..6 {
+        let err = (q[i] - home[i]).abs();
+        assert!(
+            err < HOLD_TOLERANCE_RAD,
+            "joint {} sagged {:.4} deg",
+            cell.arm_joint_names()[i],
+            err.to_degrees()
+        );
+    }
+}
+
+/// A deterministic spread of configurations within the limits (no RNG needed).
+fn spread_configurations(n: usize) -> Vec<[f64; 6]> {
+    (0..n)
+        .map(|k| {
+            let t = k as f64 + 1.0;
+            std::array::from_fn(|i| {
+                let phase = (t * (i as f64 + 1.0) * 0.618_033_988_75).fract();
+                (phase * 2.0 - 1.0) * if i == 2 { 0.95 * PI } else { 2.0 * PI * 0.95 }
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn simulated_tool0_matches_dh_fk_at_20_configurations() {
+    let model = UrModel::ur5();
+    for q in spread_configurations(20) {
+        let scene = default_scene(&[q_override(&q)]);
+        let cell = Cell::new(&scene).expect("cell builds");
+        let measured = cell.arm_q();
+        for i in 0..6 {
+            assert!((measured[i] - q[i]).abs() < 1e-5, "start pose not applied");
+        }
+        let sim = cell.world_from_base().inverse() * cell.world_from_tool0();
+        let dh = model.base_from_tool0(&q);
+        let dp = (sim.translation.vector - dh.translation.vector).norm();
+        let da = sim.rotation.angle_to(&dh.rotation);
+        assert!(dp < FK_TOLERANCE_M, "q {q:?}: position off by {dp} m");
+        assert!(
+            da < FK_TOLERANCE_RAD,
+            "q {q:?}: orientation off by {da} rad"
+        );
+    }
+}
+
+#[test]
+fn cubes_rest_still_on_their_tables() {
+    let scene = default_scene(&[]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let names: Vec<String> = cell.cube_names().map(str::to_string).collect();
+    let start: Vec<Isometry3<f64>> = names
+        .iter()
+        .map(|n| cell.cube_pose(n).expect("cube"))
+        .collect();
+    // Let contacts form, then measure the drift over 10 s.
+    run_for(&mut cell, 0.5);
+    let settled: Vec<Isometry3<f64>> = names
+        .iter()
+        .map(|n| cell.cube_pose(n).expect("cube"))
+        .collect();
+    run_for(&mut cell, 10.0);
+    for ((name, a), s) in names.iter().zip(&settled).zip(&start) {
+        let b = cell.cube_pose(name).expect("cube");
+        let drift = (b.translation.vector - a.translation.vector).norm();
+        assert!(drift < REST_DRIFT_M, "cube {name} drifted {drift} m");
+        let sink = s.translation.vector.z - b.translation.vector.z;
+        assert!(
+            sink.abs() < 1e-3,
+            "cube {name} sank {sink} m into its table"
+        );
+    }
+}
+
+/// The arm configuration that puts the TCP at the red cube's centre, tool pointing down, with
+/// the fingers closing along the cube's faces.
+fn grasp_configuration(scene: &Scene, cell: &Cell) -> [f64; 6] {
+    let cube = scene.cubes["red"].position_m;
+    let world_from_tcp = Isometry3::from_parts(
+        Translation3::from(Vector3::from(cube)),
+        // z down, fingers (tcp y) along world x.
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_2),
+    );
+    let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
+    let base_from_tcp = cell.world_from_base().inverse() * world_from_tcp;
+    let result = model.ik_tcp(&base_from_tcp, 0.0);
+    model
+        .nearest_within_limits(&result, &scene.robot.home_q_rad)
+        .expect("the red cube is reachable")
+        .q
+}
+
+#[test]
+fn gripper_squeezes_with_the_commanded_force_and_opens_fully() {
+    let probe = Cell::new(&default_scene(&[])).expect("cell builds");
+    for force in [5.0, 20.0, 40.0] {
+        let base = default_scene(&[]);
+        let q = grasp_configuration(&base, &probe);
+        let scene = default_scene(&[q_override(&q), "gripper.open_width_m=0.07".into()]);
+        let mut cell = Cell::new(&scene).expect("cell builds");
+        run_for(&mut cell, 0.3);
+        cell.command_gripper(&GripperCommand {
+            width_m: 0.0,
+            force_n: force,
+            speed_m_s: 0.05,
+        });
+        run_for(&mut cell, 1.5);
+        let width = cell.gripper_width_m();
+        assert!(
+            (width - 0.05).abs() < 0.002,
+            "fingers stopped at {width} m, not on the 50 mm cube"
+        );
+        let forces = cell.pad_forces_n();
+        assert!(forces.len() >= 2, "two pads: {forces:?}");
+        let squeezing: Vec<f64> = forces.iter().copied().filter(|f| *f > 0.1).collect();
+        assert!(squeezing.len() >= 2, "both pads touch: {forces:?}");
+        // Each finger's pad colliders together push with the commanded force.
+        let total: f64 = forces.iter().sum();
+        let per_finger = total / 2.0;
+        assert!(
+            (per_finger - force).abs() < FORCE_TOLERANCE * force,
+            "commanded {force} N, measured {per_finger:.2} N per finger ({forces:?})"
+        );
+        cell.command_gripper(&GripperCommand {
+            width_m: 0.11,
+            force_n: force,
+            speed_m_s: 0.05,
+        });
+        run_for(&mut cell, 2.5);
+        let open = cell.gripper_width_m();
+        assert!(open > 0.109, "opened to {open} m only");
+    }
+}
+
+#[test]
+fn third_party_ur5_loads_and_matches_dh() {
+    let urdf = shared().join("third_party/ur5_ros2/ur5.urdf");
+    let q = [0.3, -1.2, 1.1, -1.4, -1.5, 0.2];
+    let scene = default_scene(&[
+        format!("robot.urdf={:?}", urdf.display().to_string()),
+        q_override(&q),
+    ]);
+    let cell = Cell::new(&scene).expect("the official UR5 loads");
+    assert!(
+        cell.warnings().iter().any(|w| w.contains(".dae")),
+        "missing visual meshes are reported: {:?}",
+        cell.warnings()
+    );
+    let sim = cell.world_from_base().inverse() * cell.world_from_tool0();
+    let dh = UrModel::ur5().base_from_tool0(&q);
+    assert!((sim.translation.vector - dh.translation.vector).norm() < FK_TOLERANCE_M);
+    assert!(sim.rotation.angle_to(&dh.rotation) < FK_TOLERANCE_RAD);
+}
+
+#[test]
+fn broken_urdfs_are_typed_errors_naming_the_element() {
+    let good = std::fs::read_to_string(repo().join("assets/ur5/ur5.urdf")).expect("ur5 urdf");
+    let dir = std::env::temp_dir().join(format!("sim-broken-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("unparsable.urdf", "<robot name=".to_string(), "not a valid URDF"),
+        (
+            "missing-parent.urdf",
+            good.replacen(
+                "<parent link=\"shoulder_link\"/>",
+                "<parent link=\"no_such_link\"/>",
+                1,
+            ),
+            "no_such_link",
+        ),
+        (
+            "no-tool0.urdf",
+            good.replace("\"tool0\"", "\"tool_zero\""),
+            "tool0",
+        ),
+        (
+            "missing-mesh.urdf",
+            good.replacen(
+                "<collision name=\"base_ring\">",
+                "<collision><geometry><mesh filename=\"meshes/none.stl\"/></geometry></collision><collision>",
+                1,
+            ),
+            "none.stl",
+        ),
+    ];
+    for (file, text, needle) in cases {
+        assert_ne!(text, good, "{file}: the test case must change the file");
+        let path = dir.join(file);
+        std::fs::write(&path, text).expect("write");
+        let scene = default_scene(&[format!("robot.urdf={:?}", path.display().to_string())]);
+        let err = match Cell::new(&scene) {
+            Ok(_) => panic!("{file} loaded"),
+            Err(e) => e,
+        };
+        assert!(
+            matches!(err, SimError::Urdf { .. } | SimError::Io { .. }),
+            "{err:?}"
+        );
+        let line = err.to_string();
+        assert!(
+            line.contains(needle) && line.contains(file),
+            "{file}: {line}"
+        );
+        assert!(!line.contains('\n'), "one line: {line}");
+    }
+}
+
+#[test]
+fn start_pose_outside_limits_is_an_error_not_a_panic() {
+    let mut q = default_scene(&[]).robot.home_q_rad;
+    q[2] = 3.5; // the elbow is limited to +-pi
+    let scene = default_scene(&[q_override(&q)]);
+    match Cell::new(&scene) {
+        Err(SimError::StartOutsideLimits { joint, .. }) => assert_eq!(joint, "elbow_joint"),
+        Err(e) => panic!("wrong error {e}"),
+        Ok(_) => panic!("started outside the limits"),
+    }
+}
+
+#[test]
+fn same_scene_gives_the_same_state_hash() {
+    let run = || {
+        let mut cell = Cell::new(&default_scene(&[])).expect("cell builds");
+        run_for(&mut cell, 1.0);
+        cell.state_hash()
+    };
+    assert_eq!(run(), run());
+}
