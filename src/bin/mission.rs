@@ -89,8 +89,8 @@ fn run(args: &Args) -> anyhow::Result<Report> {
     let mut warnings = Vec::new();
     for mission in &scene.missions {
         // Each mission starts from the scene's start state (the reset between sequences).
-        let mut cell = Cell::new(&scene)
-            .with_context(|| format!("building the cell of {}", args.scene.scene.display()))?;
+        // A SimError names its file and element already: one line, no extra context.
+        let mut cell = Cell::new(&scene)?;
         if warnings.is_empty() {
             warnings = cell.warnings().to_vec();
             for w in &warnings {
@@ -116,7 +116,7 @@ fn run(args: &Args) -> anyhow::Result<Report> {
             &model,
             &RunOptions { seed: args.seed },
         )
-        .with_context(|| format!("mission {}", mission.name))?;
+        .map_err(|e| anyhow::anyhow!("mission {}: {e}", mission.name))?;
         tracing::info!(mission = %mission.name, verdict = ?report.verdict, sim_time_s = report.sim_time_s, "mission end");
         steps += cell.steps();
         sim_time_s += cell.time_s();
