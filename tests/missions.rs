@@ -239,6 +239,13 @@ fn a_grip_below_coulombs_bound_slips() {
 }
 
 #[test]
+fn a_grip_above_coulombs_bound_holds() {
+    // 2 * 0.8 * 1.5 N = 2.4 N > 0.98 N: both sequences still pass.
+    let run = mission(&["--set", "gripper.force_n=1.5"]);
+    assert_eq!(run.code, 0, "{}\n{}", run.stdout, run.stderr);
+}
+
+#[test]
 fn a_table_out_of_reach_fails_before_moving() {
     let run = mission(&["--set", "tables.left.center_m=[-1.5, 0.0]"]);
     assert_eq!(run.code, 1, "{}", run.stderr);

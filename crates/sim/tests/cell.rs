@@ -285,3 +285,37 @@ fn same_scene_gives_the_same_state_hash() {
     };
     assert_eq!(run(), run());
 }
+
+/// TCP tracking along a 0.3 m straight line at 0.1 m/s, servo with integral action and
+/// velocity feed-forward: the simulated TCP stays within 1 mm of the planned line.
+#[test]
+fn tcp_tracks_a_straight_line_within_1_mm() {
+    use control::{CartesianMove, JointServo, Plant, Trajectory};
+    let scene = default_scene(&[]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
+    let q0 = Plant::arm_q(&cell);
+    let base_from_start = model.base_from_tcp(&q0);
+    let mut base_from_goal = base_from_start;
+    // 0.3 m sideways along the front table, in the world frame.
+    let world_from_base = cell.world_from_base();
+    let shift = world_from_base.inverse_transform_vector(&Vector3::new(0.3, 0.0, 0.0));
+    base_from_goal.translation.vector += shift;
+    let line = CartesianMove::plan(&model, q0, base_from_goal, 0.1, 0.5).expect("plans");
+    let mut servo = JointServo::default();
+    let dt = cell.dt_s();
+    let steps = ((line.duration_s() + 0.5) / dt) as usize;
+    let mut worst = 0.0f64;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let desired = line.sample(t + dt);
+        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
+        Plant::command_arm(&mut cell, &command);
+        Plant::step(&mut cell).expect("stable");
+        let planned = world_from_base * line.base_from_tcp_at(t + dt);
+        let err = (cell.world_from_tcp().translation.vector - planned.translation.vector).norm();
+        worst = worst.max(err);
+    }
+    eprintln!("worst TCP error along the line: {:.3} mm", worst * 1e3);
+    assert!(worst < 1e-3, "worst TCP error {worst} m");
+}
