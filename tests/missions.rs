@@ -142,6 +142,16 @@ fn default_scene_passes_with_every_cube_on_its_target() {
         assert!(ok, "{m}: cube {cube} is not on its target");
     }
     assert!(failure_kinds(&report).is_empty());
+    // Every pick-carry-place lands within 1 mm (the peers measured 2.75-4.9 mm).
+    for m in report["missions"].as_array().expect("missions") {
+        for c in m["cubes"].as_array().expect("cubes") {
+            assert!(
+                f(&c["error_xy_m"]) < 1e-3 && f(&c["error_z_m"]).abs() < 1e-3,
+                "{c}"
+            );
+            assert!(f(&c["tilt_deg"]) < 1.0, "{c}");
+        }
+    }
     assert!(f(&report["sim_time_s"]) > 0.0 && f(&report["steps"]) > 0.0);
 }
 

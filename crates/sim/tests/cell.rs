@@ -319,3 +319,35 @@ fn tcp_tracks_a_straight_line_within_1_mm() {
     eprintln!("worst TCP error along the line: {:.3} mm", worst * 1e3);
     assert!(worst < 1e-3, "worst TCP error {worst} m");
 }
+
+/// A synchronised joint move in the simulated cell arrives within 0.05 deg per joint.
+#[test]
+fn joint_move_arrives_within_0_05_deg() {
+    use control::{JointMove, JointServo, JointSpeedLimits, Plant, Trajectory};
+    let scene = default_scene(&[]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let q0 = Plant::arm_q(&cell);
+    let goal = [
+        q0[0] - 1.2,
+        q0[1] + 0.3,
+        q0[2] - 0.4,
+        q0[3] + 0.2,
+        q0[4],
+        q0[5] + 0.5,
+    ];
+    let motion = JointMove::new(q0, goal, 0.5, 1.0, &JointSpeedLimits::default()).expect("plans");
+    let mut servo = JointServo::default();
+    let dt = cell.dt_s();
+    let steps = ((motion.duration_s() + 0.25) / dt) as usize;
+    for k in 0..steps {
+        let desired = motion.sample(k as f64 * dt + dt);
+        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
+        Plant::command_arm(&mut cell, &command);
+        Plant::step(&mut cell).expect("stable");
+    }
+    let q = Plant::arm_q(&cell);
+    for i in 0..6 {
+        let err = (q[i] - goal[i]).abs().to_degrees();
+        assert!(err < 0.05, "joint {i} is {err} deg off after the move");
+    }
+}
