@@ -65,6 +65,9 @@ pub trait Plant {
     fn robot_table_contacts(&self) -> Vec<String> {
         Vec::new()
     }
+    /// The controller entered `phase` of task `task` (1-based): for recorders and logs. The
+    /// default ignores it.
+    fn phase(&mut self, _task: usize, _phase: &str) {}
     /// Pose of the robot's DH `base` frame in the world.
     fn world_from_base(&self) -> Isometry3<f64>;
     /// Advance one step of [`Plant::dt_s`].

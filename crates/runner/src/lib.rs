@@ -102,6 +102,7 @@ pub fn run_mission<P: Plant>(
             for (i, task) in mission.tasks.iter().enumerate() {
                 tracing::info!(mission = %mission.name, task = i + 1, cube = %task.cube, "task");
                 exec.task_deadline_s = exec.plant.time_s() + scene.limits.task_timeout_s;
+                exec.task = i + 1;
                 match exec.pick_and_place(task) {
                     Ok(()) => {}
                     Err(Stop::Failed(f)) => {
@@ -121,6 +122,7 @@ pub fn run_mission<P: Plant>(
     // Withdraw (open, retreat happened in the task) and settle before judging.
     exec.held = None;
     exec.task_deadline_s = f64::INFINITY;
+    exec.phase("settle");
     match exec.settle(scene.verdict.settle_s) {
         Ok(()) => {}
         Err(Stop::Failed(f)) => failures.push(f),
@@ -160,6 +162,8 @@ struct Exec<'a, P: Plant> {
     disturbance: Option<Failure>,
     task_deadline_s: f64,
     mission_deadline_s: f64,
+    /// The current task, 1-based (0 before the first).
+    task: usize,
     t0_s: f64,
     steps: u64,
 }
@@ -192,6 +196,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             disturbance: None,
             task_deadline_s: f64::INFINITY,
             mission_deadline_s: t0_s + scene.limits.mission_timeout_s,
+            task: 0,
             t0_s,
             steps: 0,
         }
@@ -377,12 +382,15 @@ impl<'a, P: Plant> Exec<'a, P> {
         place_guess.translation = Translation3::from(target);
         let carry_z = self.carry_z(&grasp, &place_guess, size);
         let above_grasp = at_z(&grasp, carry_z);
+        self.phase("approach");
         self.open(self.scene.gripper.open_width_m);
         self.joint_move(&above_grasp, Some(name))?;
         self.wait_gripper(false, name)?;
 
         // Descend and grasp.
+        self.phase("descend");
         self.line(&grasp, Some(name))?;
+        self.phase("close");
         self.close(name)?;
         let q = self.plant.arm_q();
         let tcp = self.world_from_tcp(&q);
@@ -393,6 +401,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         });
 
         // Lift, carry, re-measure in the hand.
+        self.phase("lift");
         self.line(&above_grasp, Some(name))?;
         let carry_orientation = self.world_from_tcp(&self.hold.q).rotation;
         let mut above_place = Isometry3::from_parts(Translation3::from(target), carry_orientation);
@@ -407,6 +416,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         let c = correction(self)?;
         above_place.translation.vector.x = target.x + c.x;
         above_place.translation.vector.y = target.y + c.y;
+        self.phase("carry");
         self.joint_move(&above_place, Some(name))?;
 
         // Final descent, with the target re-read (the cube beneath may have moved) and the cube
@@ -426,9 +436,11 @@ impl<'a, P: Plant> Exec<'a, P> {
             Translation3::new(target.x + c.x, target.y + c.y, release_z + c.z),
             carry_orientation,
         );
+        self.phase("place");
         self.line(&place, Some(name))?;
 
         // Release and retreat.
+        self.phase("release");
         self.held = None;
         self.open(self.scene.gripper.open_width_m);
         self.wait_gripper(false, name)?;
@@ -436,8 +448,14 @@ impl<'a, P: Plant> Exec<'a, P> {
             &place,
             carry_z.max(place.translation.z + self.scene.motion.approach_height_m),
         );
+        self.phase("retreat");
         self.line(&retreat, None)?;
         Ok(())
+    }
+
+    fn phase(&mut self, phase: &str) {
+        tracing::debug!(task = self.task, phase, t = self.now(), "phase");
+        self.plant.phase(self.task, phase);
     }
 
     fn plan_failure(&self, e: PlanError, cube: Option<&str>, what: &str) -> Stop {
