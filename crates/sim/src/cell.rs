@@ -363,8 +363,10 @@ impl Cell {
             ),
             ..UrdfLoaderOptions::default()
         };
+        // Links bolted on by fixed joints (the gripper body, the base) join their parent body:
+        // fewer multibody links, same tree, same names and indices.
+        let mut robot_description = arm.merged_fixed_links();
         // Links with colliders but no mass would make the mass matrix singular.
-        let mut robot_description = arm.robot.clone();
         for link in &mut robot_description.links {
             if link.inertial.mass.value == 0.0 && !link.collision.is_empty() {
                 let i = DEFAULT_LINK_MASS_KG * 1e-4;

@@ -543,3 +543,155 @@ mod tests {
         assert_eq!(d.warnings.len(), 1);
     }
 }
+
+/// Is a link only a frame (no geometry, no mass)?
+fn is_empty_link(link: &urdf_rs::Link) -> bool {
+    link.collision.is_empty() && link.visual.is_empty() && link.inertial.mass.value == 0.0
+}
+
+impl Description {
+    /// The robot with every link that hangs on a fixed joint merged into its parent: its
+    /// collision and visual elements move to the parent (origins composed) and its inertia is
+    /// added to the parent's (parallel-axis rule). The merged link stays as an empty frame, so
+    /// the tree and every frame name survive; rapier3d-urdf then drops the empty frames.
+    ///
+    /// Why: every multibody link costs a 6 x ndofs quadratic form per substep in rapier's
+    /// mass-matrix update, the largest single cost of a step; a gripper body rigidly bolted to
+    /// the flange need not be a link of its own.
+    pub fn merged_fixed_links(&self) -> Robot {
+        let mut robot = self.robot.clone();
+        loop {
+            let Some(j) = robot.joints.iter().position(|j| {
+                j.joint_type == JointType::Fixed
+                    && robot
+                        .links
+                        .iter()
+                        .any(|l| l.name == j.child.link && !is_empty_link(l))
+            }) else {
+                return robot;
+            };
+            let joint = robot.joints[j].clone();
+            let parent_from_child = iso_from_urdf(joint.origin.xyz.0, joint.origin.rpy.0);
+            let Some(ci) = robot.links.iter().position(|l| l.name == joint.child.link) else {
+                return robot;
+            };
+            let Some(pi) = robot.links.iter().position(|l| l.name == joint.parent.link) else {
+                return robot;
+            };
+            let child = std::mem::replace(
+                &mut robot.links[ci],
+                urdf_rs::Link {
+                    name: joint.child.link.clone(),
+                    inertial: urdf_rs::Inertial::default(),
+                    visual: Vec::new(),
+                    collision: Vec::new(),
+                },
+            );
+            let compose = |origin: &urdf_rs::Pose| pose_to_urdf(&(parent_from_child * iso_from_urdf(origin.xyz.0, origin.rpy.0)));
+            let parent = &mut robot.links[pi];
+            for mut c in child.collision {
+                c.origin = compose(&c.origin);
+                parent.collision.push(c);
+            }
+            for mut v in child.visual {
+                v.origin = compose(&v.origin);
+                parent.visual.push(v);
+            }
+            parent.inertial = add_inertials(&parent.inertial, &child.inertial, &parent_from_child);
+        }
+    }
+}
+
+fn pose_to_urdf(iso: &Isometry3<f64>) -> urdf_rs::Pose {
+    let t = iso.translation.vector;
+    let (r, p, y) = iso.rotation.euler_angles();
+    urdf_rs::Pose {
+        xyz: urdf_rs::Vec3([t.x, t.y, t.z]),
+        rpy: urdf_rs::Vec3([r, p, y]),
+    }
+}
+
+/// `a` (in the parent frame) plus `b` (in the child frame, `parent_from_child`), as one
+/// inertial about the combined centre of mass with axes along the parent frame.
+fn add_inertials(
+    a: &urdf_rs::Inertial,
+    b: &urdf_rs::Inertial,
+    parent_from_child: &Isometry3<f64>,
+) -> urdf_rs::Inertial {
+    use nalgebra::{Matrix3, Vector3};
+    let tensor = |i: &urdf_rs::Inertia| {
+        Matrix3::new(
+            i.ixx, i.ixy, i.ixz, //
+            i.ixy, i.iyy, i.iyz, //
+            i.ixz, i.iyz, i.izz,
+        )
+    };
+    let parts = [
+        (a, Isometry3::identity()),
+        (b, *parent_from_child),
+    ]
+    .map(|(inertial, frame)| {
+        let pose = frame * iso_from_urdf(inertial.origin.xyz.0, inertial.origin.rpy.0);
+        let r = pose.rotation.to_rotation_matrix().into_inner();
+        (
+            inertial.mass.value,
+            pose.translation.vector,
+            r * tensor(&inertial.inertia) * r.transpose(),
+        )
+    });
+    let mass: f64 = parts.iter().map(|p| p.0).sum();
+    if mass <= 0.0 {
+        return a.clone();
+    }
+    let com: Vector3<f64> = parts.iter().map(|p| p.1 * p.0).sum::<Vector3<f64>>() / mass;
+    let mut total = Matrix3::zeros();
+    for (m, c, i) in parts {
+        let d = c - com;
+        total += i + m * (Matrix3::identity() * d.dot(&d) - d * d.transpose());
+    }
+    urdf_rs::Inertial {
+        origin: urdf_rs::Pose {
+            xyz: urdf_rs::Vec3([com.x, com.y, com.z]),
+            rpy: urdf_rs::Vec3([0.0; 3]),
+        },
+        mass: urdf_rs::Mass { value: mass },
+        inertia: urdf_rs::Inertia {
+            ixx: total[(0, 0)],
+            ixy: total[(0, 1)],
+            ixz: total[(0, 2)],
+            iyy: total[(1, 1)],
+            iyz: total[(1, 2)],
+            izz: total[(2, 2)],
+        },
+    }
+}
+
+#[cfg(test)]
+mod merge_tests {
+    use super::*;
+
+    #[test]
+    fn merging_keeps_mass_com_and_inertia_about_the_com() {
+        // Two 1 kg points (tiny inertia) 0.2 m apart on x: combined com in the middle,
+        // iyy = izz = 2 * 1 * 0.1^2.
+        let text = r#"<robot name="t">
+          <link name="a"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+            <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+          <link name="b"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+            <collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+          <joint name="j" type="fixed"><origin xyz="0.2 0 0" rpy="0 0 1.0"/><parent link="a"/><child link="b"/></joint>
+        </robot>"#;
+        let d = Description::from_str(text, Path::new("/tmp/t.urdf"), &[]).expect("valid");
+        let merged = d.merged_fixed_links();
+        let a = &merged.links[0];
+        assert_eq!(a.collision.len(), 2);
+        assert!((a.collision[1].origin.xyz.0[0] - 0.2).abs() < 1e-12);
+        assert!((a.collision[1].origin.rpy.0[2] - 1.0).abs() < 1e-12);
+        assert!((a.inertial.mass.value - 2.0).abs() < 1e-12);
+        assert!((a.inertial.origin.xyz.0[0] - 0.1).abs() < 1e-12);
+        assert!((a.inertial.inertia.iyy - 0.02).abs() < 1e-12);
+        assert!((a.inertial.inertia.izz - 0.02).abs() < 1e-12);
+        assert!(a.inertial.inertia.ixx.abs() < 1e-12);
+        assert!(is_empty_link(&merged.links[1]));
+    }
+}
