@@ -9,7 +9,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-/// Link twists `alpha_1 ..= alpha_6` [rad], the same for every UR arm
+/// Link twists `alpha_1 ..= alpha_6` (rad), the same for every UR arm
 /// (UR, "DH Parameters for calculations of kinematics and dynamics").
 pub const ALPHA_RAD: [f64; 6] = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
 
@@ -19,17 +19,17 @@ pub const ALPHA_RAD: [f64; 6] = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0
 /// they read like the published table; every field is a length in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhParams {
-    /// Offset along z0 from the base to the shoulder axis [m].
+    /// Offset along z0 from the base to the shoulder axis (m).
     pub d1: f64,
-    /// Upper-arm length (shoulder to elbow), along x1 [m]; negative.
+    /// Upper-arm length (shoulder to elbow), along x1 (m); negative.
     pub a2: f64,
-    /// Forearm length (elbow to wrist 1), along x2 [m]; negative.
+    /// Forearm length (elbow to wrist 1), along x2 (m); negative.
     pub a3: f64,
-    /// Offset along z3 from the arm plane to wrist 1 (the shoulder "cylinder" radius) [m].
+    /// Offset along z3 from the arm plane to wrist 1 (the shoulder "cylinder" radius) (m).
     pub d4: f64,
-    /// Offset along z4 from wrist 1 to wrist 2 [m].
+    /// Offset along z4 from wrist 1 to wrist 2 (m).
     pub d5: f64,
-    /// Offset along z5 from wrist 2 to the flange (tool0) [m].
+    /// Offset along z5 from wrist 2 to the flange (tool0) (m).
     pub d6: f64,
 }
 
@@ -114,22 +114,22 @@ impl DhParams {
         }
     }
 
-    /// The DH `d` column `[d1, 0, 0, d4, d5, d6]` [m].
+    /// The DH `d` column `[d1, 0, 0, d4, d5, d6]` (m).
     pub const fn d_m(&self) -> [f64; 6] {
         [self.d1, 0.0, 0.0, self.d4, self.d5, self.d6]
     }
 
-    /// The DH `a` column `[0, a2, a3, 0, 0, 0]` [m].
+    /// The DH `a` column `[0, a2, a3, 0, 0, 0]` (m).
     pub const fn a_m(&self) -> [f64; 6] {
         [0.0, self.a2, self.a3, 0.0, 0.0, 0.0]
     }
 
-    /// Largest distance from the shoulder (frame 1) to wrist 1 (frame 3 origin): `|a2| + |a3|` [m].
+    /// Largest distance from the shoulder (frame 1) to wrist 1 (frame 3 origin): `|a2| + |a3|` (m).
     pub fn max_elbow_reach_m(&self) -> f64 {
         self.a2.abs() + self.a3.abs()
     }
 
-    /// Smallest distance from the shoulder to wrist 1, elbow folded: `||a2| - |a3||` [m].
+    /// Smallest distance from the shoulder to wrist 1, elbow folded: `||a2| - |a3||` (m).
     pub fn min_elbow_reach_m(&self) -> f64 {
         (self.a2.abs() - self.a3.abs()).abs()
     }

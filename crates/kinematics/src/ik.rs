@@ -25,7 +25,7 @@ use crate::Joints;
 use crate::angles::wrap_to_pi;
 use crate::dh::DhParams;
 
-/// How far [m] a pose may lie outside a workspace boundary (the reach sphere, the inner fold
+/// How far (m) a pose may lie outside a workspace boundary (the reach sphere, the inner fold
 /// limit, the shoulder cylinder) and still be solved, by clamping onto the boundary.
 ///
 /// The clamped solution misses the target by at most this distance.
@@ -147,10 +147,10 @@ impl fmt::Display for Branch {
     }
 }
 
-/// One IK solution: joint values [rad], each wrapped to (-pi, pi], and its branch.
+/// One IK solution: joint values (rad), each wrapped to (-pi, pi], and its branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkSolution {
-    /// Joint values [rad], `shoulder_pan_joint` ..= `wrist_3_joint`.
+    /// Joint values (rad), `shoulder_pan_joint` ..= `wrist_3_joint`.
     pub q: Joints,
     /// The analytic branch this solution belongs to.
     pub branch: Branch,
@@ -317,7 +317,7 @@ impl<'a> IntoIterator for &'a IkResult {
     }
 }
 
-/// Positions farther than this from the base [m] are beyond reach without further ado.
+/// Positions farther than this from the base (m) are beyond reach without further ado.
 const FAR_AWAY_M: f64 = 1e6;
 
 /// Keeps the most telling reason among the branches that failed.

@@ -41,7 +41,7 @@ pub use ik::{
 pub use model::{JointLimits, LIMIT_SLACK_RAD, MODEL_NAMES, UrModel, base_link_from_base};
 pub use pose::{PoseError, pose_error};
 
-/// Joint positions [rad], `shoulder_pan_joint` ..= `wrist_3_joint` (the values the pendant shows).
+/// Joint positions (rad), `shoulder_pan_joint` ..= `wrist_3_joint` (the values the pendant shows).
 pub type Joints = [f64; 6];
 
 #[cfg(test)]
@@ -77,6 +77,10 @@ mod golden {
                 "{r}"
             );
         }
+        let m = ur5.base_from_tool0_matrix(q);
+        assert!((m.fixed_view::<3, 1>(0, 3) - position).abs().max() < GOLDEN_POSITION_TOLERANCE_M);
+        assert!((m.fixed_view::<3, 3>(0, 0) - rotation).abs().max() < GOLDEN_ROTATION_TOLERANCE);
+        assert_eq!(m.row(3), nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0));
     }
 
     fn contains(result: &IkResult, q: &Joints) -> bool {

@@ -3,7 +3,7 @@
 //! near a reference. Owns the joint limits and the tool; knows nothing of physics, URDF files
 //! or how the joints are driven.
 
-use nalgebra::{Isometry3, Quaternion, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix4, Quaternion, UnitQuaternion};
 use std::f64::consts::{PI, TAU};
 
 use crate::Joints;
@@ -11,17 +11,17 @@ use crate::dh::DhParams;
 use crate::fk;
 use crate::ik::{self, IkResult, IkSolution};
 
-/// Slack [rad] by which a joint value may exceed a limit and still be accepted (clamped onto the
+/// Slack (rad) by which a joint value may exceed a limit and still be accepted (clamped onto the
 /// limit) by [`JointLimits::shift_into_limits`], so a reference sitting exactly on a limit does
 /// not push its own IK solution a full turn away through rounding.
 pub const LIMIT_SLACK_RAD: f64 = 1e-9;
 
-/// Joint position limits [rad], `shoulder_pan_joint` ..= `wrist_3_joint`.
+/// Joint position limits (rad), `shoulder_pan_joint` ..= `wrist_3_joint`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
-    /// Lower limits [rad].
+    /// Lower limits (rad).
     pub lower_rad: Joints,
-    /// Upper limits [rad].
+    /// Upper limits (rad).
     pub upper_rad: Joints,
 }
 
@@ -184,6 +184,20 @@ impl UrModel {
         fk::base_from_tool0(&self.dh, q)
     }
 
+    /// [`UrModel::base_from_tool0`] as a homogeneous matrix, straight from the closed form
+    /// (no round trip through a quaternion, so exact zeros stay exact).
+    pub fn base_from_tool0_matrix(&self, q: &Joints) -> Matrix4<f64> {
+        let (rotation, position) = fk::tool0_matrix(&self.dh, q);
+        let mut m = rotation.to_homogeneous();
+        m.fixed_view_mut::<3, 1>(0, 3).copy_from(&position);
+        m
+    }
+
+    /// The flange in the ROS `base_link` frame: `base_link_from_base() * base_from_tool0(q)`.
+    pub fn base_link_from_tool0(&self, q: &Joints) -> Isometry3<f64> {
+        base_link_from_base() * fk::base_from_tool0(&self.dh, q)
+    }
+
     /// Forward kinematics of the tool: `base_from_tool0(q) * tool0_from_tcp`.
     pub fn base_from_tcp(&self, q: &Joints) -> Isometry3<f64> {
         fk::base_from_tool0(&self.dh, q) * self.tool0_from_tcp
@@ -197,7 +211,7 @@ impl UrModel {
 
     /// Every IK solution putting the flange at `base_from_tool0`.
     ///
-    /// `q6_reference` [rad] is used for theta6 only at the wrist singularity (then the result
+    /// `q6_reference` (rad) is used for theta6 only at the wrist singularity (then the result
     /// is degenerate). No heap allocation.
     pub fn ik_tool0(&self, base_from_tool0: &Isometry3<f64>, q6_reference: f64) -> IkResult {
         let rotation = base_from_tool0.rotation.to_rotation_matrix();
@@ -320,5 +334,11 @@ mod tests {
     fn base_link_negates_x_and_y() {
         let p = base_link_from_base() * nalgebra::Point3::new(1.0, 2.0, 3.0);
         assert_eq!(p, nalgebra::Point3::new(-1.0, -2.0, 3.0));
+        // robot-facts.md 1.2: at q = 0, tool0 is at (0.81725, 0.19145, -0.005491) in base_link.
+        let tool0 = UrModel::ur5()
+            .base_link_from_tool0(&[0.0; 6])
+            .translation
+            .vector;
+        assert!((tool0 - nalgebra::Vector3::new(0.81725, 0.19145, -0.005491)).norm() < 1e-12);
     }
 }

@@ -6,9 +6,9 @@ use nalgebra::Isometry3;
 /// How far apart two poses of the same frame pair are.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseError {
-    /// Distance between the origins [m].
+    /// Distance between the origins (m).
     pub position_m: f64,
-    /// Angle of the relative rotation [rad], in [0, pi].
+    /// Angle of the relative rotation (rad), in [0, pi].
     pub rotation_rad: f64,
 }
 

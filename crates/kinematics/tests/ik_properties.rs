@@ -12,9 +12,9 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use std::f64::consts::{PI, TAU};
 
-/// Every IK solution must put the flange (or TCP) this close to the target [m] ...
+/// Every IK solution must put the flange (or TCP) this close to the target (m) ...
 const REPRODUCE_TOLERANCE_M: f64 = 1e-9;
-/// ... and turn it this close [rad].
+/// ... and turn it this close (rad).
 const REPRODUCE_TOLERANCE_RAD: f64 = 1e-9;
 /// The generating configuration counts as found when each joint is this close (modulo 2 pi).
 /// Looser than the pose tolerances: joint values are ill-conditioned near singularities,

@@ -36,9 +36,9 @@ impl Description {
     /// `package://NAME/...` mesh paths (each folder is tried as the parent of `NAME`, and the
     /// URDF's own folder and its ancestors are tried too).
     pub fn load(path: &Path, search_path: &[PathBuf]) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| SimError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::from_str(&text, path, search_path)
     }
@@ -587,7 +587,9 @@ impl Description {
                     collision: Vec::new(),
                 },
             );
-            let compose = |origin: &urdf_rs::Pose| pose_to_urdf(&(parent_from_child * iso_from_urdf(origin.xyz.0, origin.rpy.0)));
+            let compose = |origin: &urdf_rs::Pose| {
+                pose_to_urdf(&(parent_from_child * iso_from_urdf(origin.xyz.0, origin.rpy.0)))
+            };
             let parent = &mut robot.links[pi];
             for mut c in child.collision {
                 c.origin = compose(&c.origin);
@@ -626,11 +628,7 @@ fn add_inertials(
             i.ixz, i.iyz, i.izz,
         )
     };
-    let parts = [
-        (a, Isometry3::identity()),
-        (b, *parent_from_child),
-    ]
-    .map(|(inertial, frame)| {
+    let parts = [(a, Isometry3::identity()), (b, *parent_from_child)].map(|(inertial, frame)| {
         let pose = frame * iso_from_urdf(inertial.origin.xyz.0, inertial.origin.rpy.0);
         let r = pose.rotation.to_rotation_matrix().into_inner();
         (

@@ -15,6 +15,8 @@ pub mod cell;
 pub mod convert;
 pub mod description;
 mod plant;
+pub mod snapshot;
+pub mod urdf_chain;
 
 use std::path::PathBuf;
 
@@ -26,12 +28,12 @@ pub use description::Description;
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// A file could not be read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, not a `source`, so it prints once).
+        error: std::io::Error,
     },
     /// A URDF is malformed or does not fit this simulator.
     #[error("{}: {element}: {message}", path.display())]

@@ -323,7 +323,7 @@ fn tcp_tracks_a_straight_line_within_1_mm() {
 /// A synchronised joint move in the simulated cell arrives within 0.05 deg per joint.
 #[test]
 fn joint_move_arrives_within_0_05_deg() {
-    use control::{JointMove, JointServo, JointSpeedLimits, Plant, Trajectory};
+    use control::{JointMove, JointServo, JointSpeedLimits, Plant};
     let scene = default_scene(&[]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let q0 = Plant::arm_q(&cell);
