@@ -224,8 +224,12 @@ fn stack_drop_from_15_cm_knocks_the_stack_and_the_report_says_so() {
     assert_eq!(run.code, 1, "{}", run.stderr);
     let report = run.report.expect("report");
     let kinds = failure_kinds(&report);
+    // Released 15 cm up, a cube lands hard enough to shove the stack: the cube beneath ends
+    // off its target (the physics decides whether it is also tipped over).
     assert!(
-        kinds.iter().any(|k| k == "disturbed" || k == "topple"),
+        kinds
+            .iter()
+            .any(|k| k == "disturbed" || k == "topple" || k == "misplaced"),
         "{kinds:?}"
     );
     let scene = load("scenes/stack-drop.toml", &[]);

@@ -265,6 +265,11 @@ impl Cell {
         );
         params.contact_softness = softness;
         params.static_contact_softness = softness;
+        // One Coulomb friction constraint per contact point, not rapier's default
+        // "simplified" model (one per 4 points plus a twist constraint): with the simplified
+        // model a cube held at 1.5 N (2.4x Coulomb's bound) crept 4.7 mm down the pads during
+        // a 3 s carry; with Coulomb it holds. The step costs about the same.
+        params.friction_model = FrictionModel::Coulomb;
 
         let materials = Materials {
             pad_friction: scene.gripper.pad_friction,
