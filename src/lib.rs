@@ -5,6 +5,9 @@
 //! error is printed: one line per cause on stderr, each prefixed with the program's name.
 //! It knows nothing of what the binaries do with a scene.
 
+pub mod plots;
+pub mod record;
+pub mod replay;
 pub mod run;
 
 use std::path::PathBuf;

@@ -1,6 +1,8 @@
 //! `mission`: run a scene's missions headless and end in PASS or FAIL with a report.
 //!
 //! Exit 0 when every mission passes, 1 when one fails, 2 when the run could not happen.
+//! `--record`, `--replay` and `--plots` record the run at 30 Hz of simulated time and write
+//! it as JSON Lines, a self-contained HTML replay and plots; without them nothing is recorded.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -8,7 +10,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Parser;
 use runner::Verdict;
-use ur5cell::run::{RunReport, run_scene};
+use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
+use ur5cell::run::{RunReport, run_scene, run_scene_observed};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run};
 
 /// Run the pick-and-place missions of a scene in the rapier3d cell.
@@ -29,6 +32,22 @@ struct Args {
     /// Print only the verdict line (and errors)
     #[arg(long)]
     quiet: bool,
+
+    /// Run only this mission of the scene (repeatable; default: every mission)
+    #[arg(long = "mission", value_name = "NAME")]
+    missions: Vec<String>,
+
+    /// Record the run (30 Hz of simulated time) to this file as JSON Lines
+    #[arg(long, value_name = "FILE.jsonl")]
+    record: Option<PathBuf>,
+
+    /// Write a self-contained HTML page that replays the run in 3D
+    #[arg(long, value_name = "FILE.html")]
+    replay: Option<PathBuf>,
+
+    /// Write plots of the run (PNG and SVG) into this folder
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
 }
 
 fn main() {
@@ -57,14 +76,71 @@ fn main() {
 }
 
 fn run(args: &Args) -> anyhow::Result<RunReport> {
-    let scene = args.scene.load()?;
-    let report = run_scene(&scene, args.seed)?;
+    let mut scene = args.scene.load()?;
+    if !args.missions.is_empty() {
+        let unknown: Vec<&String> = args
+            .missions
+            .iter()
+            .filter(|name| !scene.missions.iter().any(|m| &m.name == *name))
+            .collect();
+        if !unknown.is_empty() {
+            let known: Vec<&str> = scene.missions.iter().map(|m| m.name.as_str()).collect();
+            anyhow::bail!(
+                "{}: --mission {}: no such mission (the scene has: {})",
+                args.scene.scene.display(),
+                unknown
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                known.join(", ")
+            );
+        }
+        scene.missions.retain(|m| args.missions.contains(&m.name));
+    }
+    let recording = args.record.is_some() || args.replay.is_some() || args.plots.is_some();
+    let report = if recording {
+        let mut recorder = Recorder::new(&scene, args.seed, DEFAULT_RATE_HZ);
+        let result = run_scene_observed(&scene, args.seed, &mut recorder);
+        // A run that stopped with an error is still worth looking at: write what was recorded.
+        let recording = recorder.finish(result.as_ref().ok());
+        write_recording(args, &recording)?;
+        result?
+    } else {
+        run_scene(&scene, args.seed)?
+    };
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&report).context("serialising the report")?;
         std::fs::write(path, json + "\n")
             .with_context(|| format!("writing the report {}", path.display()))?;
     }
     Ok(report)
+}
+
+fn write_recording(args: &Args, recording: &ur5cell::record::Recording) -> anyhow::Result<()> {
+    if let Some(path) = &args.record {
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("writing the recording {}", path.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        recording
+            .write_jsonl(&mut out)
+            .and_then(|()| out.flush())
+            .with_context(|| format!("writing the recording {}", path.display()))?;
+        tracing::info!("wrote the recording {}", path.display());
+    }
+    if let Some(path) = &args.replay {
+        let title = args.scene.scene.display().to_string();
+        let html = ur5cell::replay::replay_html(recording, &title)
+            .context("serialising the recording for the replay")?;
+        std::fs::write(path, html)
+            .with_context(|| format!("writing the replay {}", path.display()))?;
+        tracing::info!("wrote the replay {}", path.display());
+    }
+    if let Some(dir) = &args.plots {
+        let files = ur5cell::plots::write_plots(recording, dir).context("writing the plots")?;
+        tracing::info!("wrote {} plots into {}", files.len(), dir.display());
+    }
+    Ok(())
 }
 
 fn print_table(report: &RunReport) {

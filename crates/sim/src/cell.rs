@@ -977,3 +977,36 @@ impl Fnv64 {
         self.0
     }
 }
+
+// Read-only access for `crate::snapshot` and the recorder (issue 9).
+impl Cell {
+    /// The arm's motor position targets, rad, in chain order: what the controller commanded
+    /// (NaN for a joint without a motor).
+    pub fn arm_targets(&self) -> [f64; ARM_DOF] {
+        std::array::from_fn(|i| {
+            let joint = &self.arm[i];
+            self.world
+                .multibody_joints
+                .get(joint.handle)
+                .and_then(|(mb, link)| mb.link(link))
+                .and_then(|l| l.joint.data.motor(joint.axis))
+                .map(|m| f64::from(m.target_pos))
+                .unwrap_or(f64::NAN)
+        })
+    }
+
+    /// The rapier world, read only.
+    pub(crate) fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+
+    /// Every body's display name (`floor`, `table front`, `cube red`, `link wrist_1_link`).
+    pub(crate) fn body_names(&self) -> &HashMap<RigidBodyHandle, String> {
+        &self.body_names
+    }
+
+    /// The finger pad colliders.
+    pub(crate) fn pad_colliders(&self) -> &[ColliderHandle] {
+        &self.pad_colliders
+    }
+}

@@ -290,7 +290,7 @@ fn same_scene_gives_the_same_state_hash() {
 /// velocity feed-forward: the simulated TCP stays within 1 mm of the planned line.
 #[test]
 fn tcp_tracks_a_straight_line_within_1_mm() {
-    use control::{CartesianMove, JointServo, Plant, Trajectory};
+    use control::{CartesianMove, JointServo, Plant};
     let scene = default_scene(&[]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());

@@ -1,0 +1,703 @@
+//! `mission --plots DIR`: plots of a [`Recording`] with plotters, each as PNG and SVG.
+//!
+//! - `joints`: every arm joint over time, commanded (dashed) and measured, and the tracking
+//!   error `q_target - q`;
+//! - `tcp_path`: the TCP's path seen from above (xy) and from the front (xz), with the
+//!   tables and the cubes' start positions;
+//! - `gripper`: the pad width and the normal force on each pad;
+//! - `cube_heights`: every cube's height over time, in its colour.
+//!
+//! Time plots mark the task starts (grey), mission starts (black) and failures (red) with
+//! vertical lines. Text needs a TrueType font, looked for at run time: `$UR5CELL_FONT`, then
+//! the usual DejaVu / Liberation paths, then any `.ttf` under `/usr/share/fonts` (Debian:
+//! `fonts-dejavu-core`).
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use crate::record::{Event, Frame, Geometry, Recording};
+
+/// Pixel size of each PNG (and SVG).
+pub const PLOT_SIZE_PX: (u32, u32) = (1200, 900);
+/// The font family the plots use; [`register_font`] registers it.
+pub const FONT: &str = "sans-serif";
+/// Well-known font files tried before searching `/usr/share/fonts`.
+pub const FONT_CANDIDATES: &[&str] = &[
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "C:\\Windows\\Fonts\\arial.ttf",
+];
+
+/// Why the plots could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// No usable TrueType font.
+    #[error(
+        "no TrueType font for the plots' text: set UR5CELL_FONT=FILE.ttf or install one (Debian: fonts-dejavu-core)"
+    )]
+    NoFont,
+    /// The recording has no frame.
+    #[error("the recording is empty: nothing to plot")]
+    Empty,
+    /// Writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// plotters or the PNG encoder failed.
+    #[error("{}: {message}", path.display())]
+    Draw {
+        /// The plot's file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// Registers a TrueType font as [`FONT`] for plotters (once per process); required before
+/// drawing any text, SVG included. Returns the font file used.
+pub fn register_font() -> Result<PathBuf, PlotError> {
+    static FONT_FILE: OnceLock<Option<PathBuf>> = OnceLock::new();
+    FONT_FILE
+        .get_or_init(|| {
+            for path in font_files() {
+                let Ok(bytes) = std::fs::read(&path) else {
+                    continue;
+                };
+                // plotters keeps fonts for the whole process: leaking one file is intended.
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok() {
+                    return Some(path);
+                }
+            }
+            None
+        })
+        .clone()
+        .ok_or(PlotError::NoFont)
+}
+
+fn font_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::env::var_os("UR5CELL_FONT")
+        .map(PathBuf::from)
+        .into_iter()
+        .collect();
+    files.extend(FONT_CANDIDATES.iter().map(PathBuf::from));
+    let mut stack = vec![PathBuf::from("/usr/share/fonts")];
+    let mut found = Vec::new();
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("ttf"))
+            {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    files.extend(found);
+    files
+}
+
+/// Writes every plot of `recording` into `dir` (created if needed) as PNG and SVG, and
+/// returns the files written.
+pub fn write_plots(recording: &Recording, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    if recording.frames.is_empty() {
+        return Err(PlotError::Empty);
+    }
+    register_font()?;
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let marks = Marks::of(recording);
+    let mut written = Vec::new();
+    for plot in [
+        Plot::Joints,
+        Plot::TcpPath,
+        Plot::Gripper,
+        Plot::CubeHeights,
+    ] {
+        let png = dir.join(format!("{}.png", plot.name()));
+        let (w, h) = PLOT_SIZE_PX;
+        let mut pixels = vec![0u8; w as usize * h as usize * 3];
+        {
+            let area = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+            plot.draw(recording, &marks, &area)
+                .and_then(|()| area.present().map_err(|e| e.to_string()))
+                .map_err(|message| PlotError::Draw {
+                    path: png.clone(),
+                    message,
+                })?;
+        }
+        write_png(&png, &pixels, (w, h))?;
+        written.push(png);
+
+        let svg_path = dir.join(format!("{}.svg", plot.name()));
+        let mut svg = String::new();
+        {
+            let area = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+            plot.draw(recording, &marks, &area)
+                .and_then(|()| area.present().map_err(|e| e.to_string()))
+                .map_err(|message| PlotError::Draw {
+                    path: svg_path.clone(),
+                    message,
+                })?;
+        }
+        std::fs::write(&svg_path, svg).map_err(|source| PlotError::Io {
+            path: svg_path.clone(),
+            source,
+        })?;
+        written.push(svg_path);
+    }
+    Ok(written)
+}
+
+fn write_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<(), PlotError> {
+    let draw_err = |e: png::EncodingError| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let file = std::fs::File::create(path).map_err(|source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(draw_err)?;
+    writer.write_image_data(rgb).map_err(draw_err)?;
+    writer.finish().map_err(draw_err)
+}
+
+/// The instants marked on every time plot, s.
+struct Marks {
+    tasks: Vec<f64>,
+    missions: Vec<f64>,
+    failures: Vec<f64>,
+}
+
+impl Marks {
+    fn of(recording: &Recording) -> Self {
+        let mut marks = Marks {
+            tasks: Vec::new(),
+            missions: Vec::new(),
+            failures: Vec::new(),
+        };
+        let mut last_task = None;
+        for event in &recording.events {
+            match event {
+                Event::Mission { t_s, .. } => marks.missions.push(*t_s),
+                Event::Phase {
+                    t_s, mission, task, ..
+                } => {
+                    if last_task != Some((*mission, *task)) {
+                        marks.tasks.push(*t_s);
+                    }
+                    last_task = Some((*mission, *task));
+                }
+                Event::Failure { t_s, .. } => marks.failures.push(*t_s),
+            }
+        }
+        marks
+    }
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+#[derive(Clone, Copy)]
+enum Plot {
+    Joints,
+    TcpPath,
+    Gripper,
+    CubeHeights,
+}
+
+/// The palette of the joints and pads.
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+fn err(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
+fn rgb(c: [f64; 3]) -> RGBColor {
+    let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    RGBColor(byte(c[0]), byte(c[1]), byte(c[2]))
+}
+
+/// `[lo, hi]` of `values` with a margin; never empty.
+fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return -1.0..1.0;
+    }
+    let margin = ((hi - lo) * 0.05).max(1e-3);
+    lo - margin..hi + margin
+}
+
+impl Plot {
+    fn name(self) -> &'static str {
+        match self {
+            Plot::Joints => "joints",
+            Plot::TcpPath => "tcp_path",
+            Plot::Gripper => "gripper",
+            Plot::CubeHeights => "cube_heights",
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(
+        self,
+        recording: &Recording,
+        marks: &Marks,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), String> {
+        area.fill(&WHITE).map_err(err)?;
+        let frames = &recording.frames;
+        let header = recording.header.as_ref();
+        match self {
+            Plot::Joints => {
+                let names: Vec<String> = header
+                    .map(|h| h.arm_joints.clone())
+                    .unwrap_or_else(|| (1..=6).map(|i| format!("joint {i}")).collect());
+                let (title, body) = area.split_vertically(40);
+                title
+                    .titled("Arm joints: commanded (dashed) and measured", (FONT, 24))
+                    .map_err(err)?;
+                let panels = body.split_evenly((4, 2));
+                for (j, panel) in panels.iter().enumerate().take(6) {
+                    let y = range(frames.iter().flat_map(|f| [f.q_rad[j], f.q_target_rad[j]]));
+                    let name = names.get(j).map(String::as_str).unwrap_or("joint");
+                    let mut chart = time_chart(panel, name, "q [rad]", frames, y, marks)?;
+                    let color = PALETTE[j];
+                    chart
+                        .draw_series(LineSeries::new(
+                            frames.iter().map(|f| (f.t_s, f.q_rad[j])),
+                            color.stroke_width(2),
+                        ))
+                        .map_err(err)?;
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            frames.iter().map(|f| (f.t_s, f.q_target_rad[j])),
+                            6,
+                            4,
+                            BLACK.stroke_width(1),
+                        ))
+                        .map_err(err)?;
+                }
+                let y = range(
+                    frames
+                        .iter()
+                        .flat_map(|f| (0..6).map(|j| (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
+                );
+                let mut chart = time_chart(
+                    &panels[6],
+                    "tracking error q_target - q",
+                    "[mrad]",
+                    frames,
+                    y,
+                    marks,
+                )?;
+                for (j, color) in PALETTE.iter().enumerate() {
+                    chart
+                        .draw_series(LineSeries::new(
+                            frames
+                                .iter()
+                                .map(|f| (f.t_s, (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
+                            color.stroke_width(1),
+                        ))
+                        .map_err(err)?;
+                }
+                legend_panel(&panels[7], &names)?;
+            }
+            Plot::TcpPath => {
+                let (title, body) = area.split_vertically(40);
+                title
+                    .titled("TCP path (one colour per mission)", (FONT, 24))
+                    .map_err(err)?;
+                let (top, side) = body.split_horizontally(600);
+                let (xr, yr) = square_ranges(recording, 0, 1);
+                // The front view zooms on the heights the TCP visits (unequal scales).
+                let zr = range(
+                    frames
+                        .iter()
+                        .map(|f| f.tcp[2])
+                        .chain(table_boxes(recording).iter().map(|(c, h)| c[2] + h[2])),
+                );
+                for (panel, (a, b), ranges, caption, y_desc) in [
+                    (&top, (0, 1), (xr.clone(), yr), "top view", "y [m]"),
+                    (&side, (0, 2), (xr, zr), "front view (z magnified)", "z [m]"),
+                ] {
+                    let mut chart = ChartBuilder::on(panel)
+                        .caption(caption, (FONT, 18))
+                        .margin(10)
+                        .x_label_area_size(40)
+                        .y_label_area_size(60)
+                        .build_cartesian_2d(ranges.0, ranges.1.clone())
+                        .map_err(err)?;
+                    chart
+                        .configure_mesh()
+                        .x_desc("x [m]")
+                        .y_desc(y_desc)
+                        .label_style((FONT, 13))
+                        .light_line_style(WHITE)
+                        .draw()
+                        .map_err(err)?;
+                    draw_tables(&mut chart, recording, (a, b), ranges.1.start)?;
+                    // One line per phase: plotters fills a wide line as one polygon, and a
+                    // path that comes back over itself (down, then up) would cancel out.
+                    let mut labelled = Vec::new();
+                    let key = |f: &Frame| (f.mission, f.task, f.phase.clone());
+                    let mut start = 0;
+                    while start < frames.len() {
+                        let mut end = start + 1;
+                        while end < frames.len() && key(&frames[end]) == key(&frames[start]) {
+                            end += 1;
+                        }
+                        let first = &frames[start];
+                        // Joined to the previous phase's last point, within a mission.
+                        let from = match start.checked_sub(1) {
+                            Some(prev) if frames[prev].mission == first.mission => prev,
+                            _ => start,
+                        };
+                        let points = frames[from..end].iter().map(|f| (f.tcp[a], f.tcp[b]));
+                        start = end;
+                        let m = first.mission;
+                        let color = PALETTE[m % PALETTE.len()];
+                        let series = chart
+                            .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                            .map_err(err)?;
+                        if !labelled.contains(&m) {
+                            labelled.push(m);
+                            let name = header
+                                .and_then(|h| h.missions.get(m))
+                                .map(|m| m.name.clone())
+                                .unwrap_or_default();
+                            series.label(name).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                            });
+                        }
+                    }
+                    chart
+                        .configure_series_labels()
+                        .position(SeriesLabelPosition::UpperRight)
+                        .label_font((FONT, 13))
+                        .background_style(WHITE.mix(0.8))
+                        .border_style(BLACK.mix(0.3))
+                        .draw()
+                        .map_err(err)?;
+                }
+            }
+            Plot::Gripper => {
+                let (title, body) = area.split_vertically(40);
+                title
+                    .titled("Gripper: pad width and grip force", (FONT, 24))
+                    .map_err(err)?;
+                let panels = body.split_evenly((2, 1));
+                let y = range(frames.iter().map(|f| f.gripper_width_m * 1e3));
+                let mut chart = time_chart(
+                    &panels[0],
+                    "width between the pads",
+                    "[mm]",
+                    frames,
+                    y,
+                    marks,
+                )?;
+                chart
+                    .draw_series(LineSeries::new(
+                        frames.iter().map(|f| (f.t_s, f.gripper_width_m * 1e3)),
+                        PALETTE[0].stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                let pads = frames
+                    .iter()
+                    .map(|f| f.pad_forces_n.len())
+                    .max()
+                    .unwrap_or(0);
+                let y = range(
+                    frames
+                        .iter()
+                        .flat_map(|f| f.pad_forces_n.iter().copied())
+                        .chain([0.0]),
+                );
+                let mut chart = time_chart(
+                    &panels[1],
+                    "normal force on each pad collider",
+                    "[N]",
+                    frames,
+                    y,
+                    marks,
+                )?;
+                for p in 0..pads {
+                    let color = PALETTE[(p + 1) % PALETTE.len()];
+                    chart
+                        .draw_series(LineSeries::new(
+                            frames
+                                .iter()
+                                .map(|f| (f.t_s, f.pad_forces_n.get(p).copied().unwrap_or(0.0))),
+                            color.stroke_width(1),
+                        ))
+                        .map_err(err)?
+                        .label(format!("pad collider {}", p + 1))
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .label_font((FONT, 13))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK.mix(0.3))
+                    .draw()
+                    .map_err(err)?;
+            }
+            Plot::CubeHeights => {
+                let (title, body) = area.split_vertically(40);
+                title
+                    .titled("Cube heights (centre z)", (FONT, 24))
+                    .map_err(err)?;
+                let cubes = header.map(|h| h.cubes.clone()).unwrap_or_default();
+                let z = |f: &Frame, body: usize| f.poses.get(body).copied().flatten().map(|p| p[2]);
+                let y = range(
+                    cubes
+                        .iter()
+                        .flat_map(|c| frames.iter().filter_map(move |f| z(f, c.body))),
+                );
+                let mut chart = time_chart(&body, "", "z [m]", frames, y, marks)?;
+                for cube in &cubes {
+                    let color = rgb(cube.color_rgb);
+                    chart
+                        .draw_series(LineSeries::new(
+                            frames
+                                .iter()
+                                .filter_map(|f| Some((f.t_s, z(f, cube.body)?))),
+                            color.stroke_width(2),
+                        ))
+                        .map_err(err)?
+                        .label(cube.name.clone())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(3))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperLeft)
+                    .label_font((FONT, 14))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK.mix(0.3))
+                    .draw()
+                    .map_err(err)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A chart of something over the run's time, with the task, mission and failure marks.
+fn time_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    y_desc: &str,
+    frames: &[Frame],
+    y: std::ops::Range<f64>,
+    marks: &Marks,
+) -> Result<Chart<'a, DB>, String> {
+    let t_end = frames.last().map_or(1.0, |f| f.t_s.max(1e-3));
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(60);
+    if !caption.is_empty() {
+        builder.caption(caption, (FONT, 16));
+    }
+    let mut chart = builder
+        .build_cartesian_2d(0.0..t_end, y.clone())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_desc)
+        .label_style((FONT, 12))
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(err)?;
+    let vertical = |t: f64| vec![(t, y.start), (t, y.end)];
+    chart
+        .draw_series(
+            marks
+                .tasks
+                .iter()
+                .map(|t| PathElement::new(vertical(*t), RGBColor(170, 170, 170).stroke_width(1))),
+        )
+        .map_err(err)?;
+    chart
+        .draw_series(
+            marks
+                .missions
+                .iter()
+                .map(|t| PathElement::new(vertical(*t), BLACK.stroke_width(2))),
+        )
+        .map_err(err)?;
+    chart
+        .draw_series(
+            marks
+                .failures
+                .iter()
+                .map(|t| PathElement::new(vertical(*t), RED.stroke_width(2))),
+        )
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// The key to the joint plots: the lines and the joints' colours.
+fn legend_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    joints: &[String],
+) -> Result<(), String> {
+    let style = (FONT, 14).into_font();
+    let marks: [(&str, ShapeStyle); 5] = [
+        ("measured q (solid)", PALETTE[0].stroke_width(2)),
+        (
+            "commanded q, the motor target (dashed)",
+            BLACK.stroke_width(1),
+        ),
+        ("task start", RGBColor(170, 170, 170).stroke_width(1)),
+        ("mission start", BLACK.stroke_width(2)),
+        ("failure", RED.stroke_width(2)),
+    ];
+    let joints = joints
+        .iter()
+        .zip(PALETTE)
+        .map(|(name, color)| (name.as_str(), color.stroke_width(2)));
+    let left = marks.into_iter().map(|m| (30, m));
+    let right = joints.map(|m| (360, m));
+    for (i, (x, (text, line))) in left.chain(right).enumerate() {
+        let y = 40 + 26 * (if x == 30 { i } else { i - 5 }) as i32;
+        area.draw(&PathElement::new(vec![(x, y), (x + 36, y)], line))
+            .map_err(err)?;
+        area.draw(&Text::new(text.to_string(), (x + 46, y - 8), style.clone()))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Ranges for a view of world axes `a` (horizontal) and `b` (vertical) with equal scales,
+/// covering the TCP path, the tables and the cubes.
+fn square_ranges(
+    recording: &Recording,
+    a: usize,
+    b: usize,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let mut pa: Vec<f64> = recording.frames.iter().map(|f| f.tcp[a]).collect();
+    let mut pb: Vec<f64> = recording.frames.iter().map(|f| f.tcp[b]).collect();
+    for (center, half) in table_boxes(recording) {
+        pa.extend([center[a] - half[a], center[a] + half[a]]);
+        pb.extend([center[b] - half[b], center[b] + half[b]]);
+    }
+    let ra = range(pa.into_iter());
+    let rb = range(pb.into_iter());
+    // Panels are about 600 x 820 px of plot area: widen the narrower range to match.
+    let aspect = 0.72;
+    let (wa, wb) = (ra.end - ra.start, rb.end - rb.start);
+    if wb * aspect < wa {
+        let mid = (rb.start + rb.end) / 2.0;
+        let half = wa / aspect / 2.0;
+        (ra, mid - half..mid + half)
+    } else {
+        let mid = (ra.start + ra.end) / 2.0;
+        let half = wb * aspect / 2.0;
+        (mid - half..mid + half, rb)
+    }
+}
+
+/// Centre and half extents (world axes) of every table's box.
+fn table_boxes(recording: &Recording) -> Vec<([f64; 3], [f64; 3])> {
+    let Some(header) = &recording.header else {
+        return Vec::new();
+    };
+    header
+        .shapes
+        .iter()
+        .filter(|s| s.name.starts_with("table "))
+        .filter_map(|s| {
+            let Geometry::Cuboid { half_extents_m } = s.geometry else {
+                return None;
+            };
+            let body = header.bodies.get(s.body)?;
+            // Tables are axis-aligned boxes at their body's origin.
+            let c = [
+                body.pose[0] + s.pose[0],
+                body.pose[1] + s.pose[1],
+                body.pose[2] + s.pose[2],
+            ];
+            Some((c, half_extents_m))
+        })
+        .collect()
+}
+
+/// The tables (grey) and the cubes at the start (their colour), seen along the third axis;
+/// nothing is drawn below `b_min` on the vertical axis.
+fn draw_tables<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    recording: &Recording,
+    (a, b): (usize, usize),
+    b_min: f64,
+) -> Result<(), String> {
+    let grey = RGBColor(200, 196, 190);
+    chart
+        .draw_series(table_boxes(recording).into_iter().map(|(c, h)| {
+            Rectangle::new(
+                [
+                    (c[a] - h[a], (c[b] - h[b]).max(b_min)),
+                    (c[a] + h[a], (c[b] + h[b]).max(b_min)),
+                ],
+                grey.mix(0.5).filled(),
+            )
+        }))
+        .map_err(err)?;
+    let Some(header) = &recording.header else {
+        return Ok(());
+    };
+    let Some(first) = recording.frames.first() else {
+        return Ok(());
+    };
+    chart
+        .draw_series(header.cubes.iter().filter_map(|cube| {
+            let p = first.poses.get(cube.body).copied().flatten()?;
+            let h = cube.size_m / 2.0;
+            Some(Rectangle::new(
+                [(p[a] - h, p[b] - h), (p[a] + h, p[b] + h)],
+                rgb(cube.color_rgb).filled(),
+            ))
+        }))
+        .map_err(err)?;
+    Ok(())
+}

@@ -1,0 +1,602 @@
+//! Recording a run at a fixed rate of simulated time, for replays, plots and other tools.
+//!
+//! [`Recorder`] is an [`Observer`]: give it to [`crate::run::run_scene_observed`], then
+//! [`Recorder::finish`] it with the run's report into a [`Recording`]. It samples every
+//! `1 / rate_hz` s of simulated time (read from the cell, so the same run gives the same
+//! recording), and remembers every task phase change. Between samples a step costs one
+//! comparison.
+//!
+//! # The JSON Lines format (`mission --record FILE.jsonl`)
+//!
+//! One JSON object per line, each with a `"type"`: one `header`, then one `frame` per
+//! sample in time order, then the `mission`, `phase` and `failure` events in time order.
+//! Times `t_s` run over the whole run, the missions one after the other (each starts where
+//! the previous one ended); `mission_t_s` is the time since the mission started, as in the
+//! report. Poses are `[x, y, z, qx, qy, qz, qw]`: world frame, metres, a unit quaternion.
+//! Positions and angles are rounded to 1e-6 (1 micrometre), forces to 1e-3 N.
+//!
+//! ```text
+//! {"type":"header","format":"ur5cell-recording","version":1,"rate_hz":30.0,"dt_s":0.00416,
+//!  "seed":0,"scene_file":"scenes/default.toml","arm_joints":["shoulder_pan_joint",...],
+//!  "bodies":[{"name":"floor","fixed":true,"pose":[0,0,-0.05,0,0,0,1]},...],
+//!  "shapes":[{"body":0,"name":"floor","color_rgb":[0.86,0.86,0.84],"pose":[...],
+//!             "kind":"cuboid","half_extents_m":[10,10,0.05]},
+//!            {..., "kind":"cylinder","radius_m":0.06,"half_height_m":0.07},
+//!            {..., "kind":"ball","radius_m":0.05},
+//!            {..., "kind":"capsule","a_m":[..],"b_m":[..],"radius_m":0.02}, ...],
+//!  "cubes":[{"name":"red","body":7,"size_m":0.05,"color_rgb":[0.85,0.1,0.1]},...],
+//!  "missions":[{"name":"segregation","tasks":[{"cube":"red","place":"table left"},...]}]}
+//! {"type":"frame","t_s":0.0,"mission":0,"mission_t_s":0.0,"task":0,"phase":"",
+//!  "q_rad":[6],"q_target_rad":[6],"tcp":[7],"gripper_width_m":0.08,"pad_forces_n":[0,0],
+//!  "poses":[null,null,...,[7],...]}
+//! {"type":"mission","t_s":0.0,"mission":0,"name":"segregation","end_t_s":47.9,"verdict":"pass"}
+//! {"type":"phase","t_s":0.0,"mission":0,"mission_t_s":0.0,"task":1,"cube":"red","phase":"approach"}
+//! {"type":"failure","t_s":61.2,"mission":1,"mission_t_s":13.3,"kind":"slip","cube":"blue","detail":"..."}
+//! ```
+//!
+//! A shape's `pose` is its frame in its body's frame (`body_from_shape`); a cylinder's axis
+//! is that frame's z. A frame's `poses` has one entry per header body, `null` for fixed
+//! bodies (their pose is in the header). `task` is 1-based (0 before the first task starts)
+//! and `phase` is the runner's phase (approach, descend, close, lift, carry, place, release,
+//! retreat, settle). `q_target_rad` is what the controller commands the joint motors, `q_rad`
+//! what they reach; `pad_forces_n` is the normal force on each pad.
+
+use std::io::Write;
+
+use nalgebra::Isometry3;
+use scene::{Place, Scene};
+use serde::Serialize;
+use sim::Cell;
+use sim::snapshot::{Layout, Shape};
+
+use crate::run::{Observer, RunReport};
+
+/// The sampling rate `mission --record/--replay/--plots` use, Hz of simulated time.
+pub const DEFAULT_RATE_HZ: f64 = 30.0;
+/// The format name in the header.
+pub const FORMAT: &str = "ur5cell-recording";
+/// The format version in the header.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A pose as `[x, y, z, qx, qy, qz, qw]`.
+pub type PoseArray = [f64; 7];
+
+/// The static part of a recording: what the cell is made of and what the missions are.
+#[derive(Debug, Clone, Serialize)]
+pub struct Header {
+    /// Always [`FORMAT`].
+    pub format: &'static str,
+    /// Always [`FORMAT_VERSION`].
+    pub version: u32,
+    /// Samples per second of simulated time.
+    pub rate_hz: f64,
+    /// The physics step, s.
+    pub dt_s: f64,
+    /// The run's seed.
+    pub seed: u64,
+    /// The scene file, if the scene came from one.
+    pub scene_file: Option<String>,
+    /// The arm joints' names, in the order of `q_rad`.
+    pub arm_joints: Vec<String>,
+    /// Every body of the cell.
+    pub bodies: Vec<BodyRecord>,
+    /// Every collision shape.
+    pub shapes: Vec<ShapeRecord>,
+    /// The cubes.
+    pub cubes: Vec<CubeRecord>,
+    /// The scene's missions, in order.
+    pub missions: Vec<MissionRecord>,
+}
+
+/// A body of the cell.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyRecord {
+    /// Display name (`floor`, `table front`, `cube red`, `link wrist_1_link`).
+    pub name: String,
+    /// Never moves: its pose is `pose` throughout.
+    pub fixed: bool,
+    /// `world_from_body` at the start.
+    pub pose: PoseArray,
+}
+
+/// A collision shape.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShapeRecord {
+    /// Index into [`Header::bodies`].
+    pub body: usize,
+    /// Its body's display name.
+    pub name: String,
+    /// RGB, each in [0, 1].
+    pub color_rgb: [f64; 3],
+    /// `body_from_shape`.
+    pub pose: PoseArray,
+    /// The geometry.
+    #[serde(flatten)]
+    pub geometry: Geometry,
+}
+
+/// A collision shape's geometry, tagged by `kind`.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Geometry {
+    /// A box centred on its frame.
+    Cuboid {
+        /// Half edge lengths, m.
+        half_extents_m: [f64; 3],
+    },
+    /// A cylinder centred on its frame, axis z.
+    Cylinder {
+        /// Radius, m.
+        radius_m: f64,
+        /// Half its length, m.
+        half_height_m: f64,
+    },
+    /// A sphere centred on its frame.
+    Ball {
+        /// Radius, m.
+        radius_m: f64,
+    },
+    /// Points within `radius_m` of the segment `a_m`-`b_m`.
+    Capsule {
+        /// Segment end, m.
+        a_m: [f64; 3],
+        /// Segment end, m.
+        b_m: [f64; 3],
+        /// Radius, m.
+        radius_m: f64,
+    },
+}
+
+/// A cube.
+#[derive(Debug, Clone, Serialize)]
+pub struct CubeRecord {
+    /// Its scene name.
+    pub name: String,
+    /// Index into [`Header::bodies`].
+    pub body: usize,
+    /// Edge, m.
+    pub size_m: f64,
+    /// RGB, each in [0, 1].
+    pub color_rgb: [f64; 3],
+}
+
+/// A mission of the scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionRecord {
+    /// Its name.
+    pub name: String,
+    /// Its tasks, in order (task 1 first).
+    pub tasks: Vec<TaskRecord>,
+}
+
+/// A task of a mission.
+#[derive(Debug, Clone, Serialize)]
+pub struct TaskRecord {
+    /// The cube it moves.
+    pub cube: String,
+    /// Where to: `table left`, `table front at (0.050, 0.000)`, `on red`.
+    pub place: String,
+}
+
+/// One sample of the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Frame {
+    /// Time since the run started, s.
+    pub t_s: f64,
+    /// Index of the mission in [`Header::missions`].
+    pub mission: usize,
+    /// Time since the mission started, s.
+    pub mission_t_s: f64,
+    /// The task (1-based; 0 before the first).
+    pub task: usize,
+    /// The runner's phase (empty before the first).
+    pub phase: String,
+    /// Measured arm joint positions, rad.
+    pub q_rad: [f64; 6],
+    /// The joint motors' position targets (what the controller commands), rad.
+    pub q_target_rad: [f64; 6],
+    /// `world_from_tcp`.
+    pub tcp: PoseArray,
+    /// The width between the pads, m.
+    pub gripper_width_m: f64,
+    /// Normal contact force on each pad, N.
+    pub pad_forces_n: Vec<f64>,
+    /// `world_from_body` of every body in [`Header::bodies`] order, `None` for fixed ones.
+    pub poses: Vec<Option<PoseArray>>,
+}
+
+/// Something that happened at an instant.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Event {
+    /// A mission: when it started and ended, and its verdict.
+    Mission {
+        /// Start, s since the run started.
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// Its name.
+        name: String,
+        /// End, s since the run started.
+        end_t_s: f64,
+        /// `pass` or `fail` (`unknown` when the run stopped with an error).
+        verdict: String,
+    },
+    /// The runner entered a phase of a task.
+    Phase {
+        /// s since the run started.
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// s since the mission started.
+        mission_t_s: f64,
+        /// The task, 1-based.
+        task: usize,
+        /// The task's cube.
+        cube: String,
+        /// The phase.
+        phase: String,
+    },
+    /// A failure the runner reported.
+    Failure {
+        /// s since the run started.
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// s since the mission started.
+        mission_t_s: f64,
+        /// The kind (`slip`, `drop`, `topple`, ...).
+        kind: String,
+        /// The cube concerned, if any.
+        cube: Option<String>,
+        /// The runner's sentence.
+        detail: String,
+    },
+}
+
+impl Event {
+    /// When it happened, s since the run started.
+    pub fn t_s(&self) -> f64 {
+        match self {
+            Self::Mission { t_s, .. } | Self::Phase { t_s, .. } | Self::Failure { t_s, .. } => *t_s,
+        }
+    }
+}
+
+/// A whole recording: what [`Recorder::finish`] returns.
+#[derive(Debug, Clone, Serialize)]
+pub struct Recording {
+    /// The static part (`None` if no mission started).
+    pub header: Option<Header>,
+    /// The samples, in time order.
+    pub frames: Vec<Frame>,
+    /// Missions, phases and failures, in time order.
+    pub events: Vec<Event>,
+}
+
+#[derive(Serialize)]
+struct Tagged<'a, T: Serialize> {
+    #[serde(rename = "type")]
+    kind: &'a str,
+    #[serde(flatten)]
+    value: &'a T,
+}
+
+impl Recording {
+    /// Writes the JSON Lines format (see the module docs).
+    pub fn write_jsonl(&self, out: &mut dyn Write) -> std::io::Result<()> {
+        let line = |out: &mut dyn Write, json: serde_json::Result<String>| -> std::io::Result<()> {
+            let json = json.map_err(std::io::Error::other)?;
+            out.write_all(json.as_bytes())?;
+            out.write_all(b"\n")
+        };
+        if let Some(header) = &self.header {
+            line(
+                out,
+                serde_json::to_string(&Tagged {
+                    kind: "header",
+                    value: header,
+                }),
+            )?;
+        }
+        for frame in &self.frames {
+            line(
+                out,
+                serde_json::to_string(&Tagged {
+                    kind: "frame",
+                    value: frame,
+                }),
+            )?;
+        }
+        for event in &self.events {
+            line(out, serde_json::to_string(event))?;
+        }
+        Ok(())
+    }
+
+    /// The span of the frames, s.
+    pub fn duration_s(&self) -> f64 {
+        self.frames.last().map(|f| f.t_s).unwrap_or(0.0)
+    }
+}
+
+/// Records a run: an [`Observer`] sampling at a fixed rate of simulated time.
+pub struct Recorder {
+    rate_hz: f64,
+    scene: Scene,
+    seed: u64,
+    layout: Option<Layout>,
+    header: Option<Header>,
+    frames: Vec<Frame>,
+    events: Vec<Event>,
+    /// Index of the current mission (`None` before the first starts).
+    mission: Option<usize>,
+    /// Every mission started so far: name, start and end (s since the run started).
+    spans: Vec<(String, f64, f64)>,
+    /// Run time at which the current mission started, s.
+    offset_s: f64,
+    /// The current mission's time at its last step, s.
+    last_t_s: f64,
+    /// The next sample's index within the mission (sample n is at n / rate_hz).
+    next_sample: u64,
+    task: usize,
+    phase: String,
+}
+
+impl Recorder {
+    /// A recorder for a run of `scene` with `seed`, sampling at `rate_hz` of simulated time
+    /// (a rate that is not positive and finite gives [`DEFAULT_RATE_HZ`]).
+    pub fn new(scene: &Scene, seed: u64, rate_hz: f64) -> Self {
+        Self {
+            rate_hz: if rate_hz.is_finite() && rate_hz > 0.0 {
+                rate_hz
+            } else {
+                DEFAULT_RATE_HZ
+            },
+            scene: scene.clone(),
+            seed,
+            layout: None,
+            header: None,
+            frames: Vec::new(),
+            events: Vec::new(),
+            mission: None,
+            spans: Vec::new(),
+            offset_s: 0.0,
+            last_t_s: 0.0,
+            next_sample: 0,
+            task: 0,
+            phase: String::new(),
+        }
+    }
+
+    /// Ends the recording: adds each mission's span and verdict and the failures of `report`
+    /// (`None` when the run stopped with an error), and sorts the events by time.
+    pub fn finish(mut self, report: Option<&RunReport>) -> Recording {
+        for (i, (name, start, end)) in self.spans.iter().enumerate() {
+            let verdict = report
+                .and_then(|r| r.missions.get(i))
+                .map(|m| format!("{:?}", m.verdict).to_lowercase())
+                .unwrap_or_else(|| "unknown".into());
+            self.events.push(Event::Mission {
+                t_s: round_6(*start),
+                mission: i,
+                name: name.clone(),
+                end_t_s: round_6(*end),
+                verdict,
+            });
+        }
+        if let Some(report) = report {
+            for (i, mission) in report.missions.iter().enumerate() {
+                let start = self.spans.get(i).map_or(0.0, |s| s.1);
+                for failure in &mission.failures {
+                    self.events.push(Event::Failure {
+                        t_s: round_6(start + failure.time_s),
+                        mission: i,
+                        mission_t_s: round_6(failure.time_s),
+                        kind: failure.kind.to_string(),
+                        cube: failure.cube.clone(),
+                        detail: failure.detail.clone(),
+                    });
+                }
+            }
+        }
+        self.events.sort_by(|a, b| a.t_s().total_cmp(&b.t_s()));
+        Recording {
+            header: self.header,
+            frames: self.frames,
+            events: self.events,
+        }
+    }
+
+    fn sample(&mut self, cell: &Cell) {
+        let (Some(layout), Some(mission)) = (&self.layout, self.mission) else {
+            return;
+        };
+        let t = cell.time_s();
+        self.frames.push(Frame {
+            t_s: round_6(self.offset_s + t),
+            mission,
+            mission_t_s: round_6(t),
+            task: self.task,
+            phase: self.phase.clone(),
+            q_rad: cell.arm_q().map(round_6),
+            q_target_rad: cell.arm_targets().map(round_6),
+            tcp: pose_array(&cell.world_from_tcp()),
+            gripper_width_m: round_6(cell.gripper_width_m()),
+            pad_forces_n: cell.pad_forces_n().into_iter().map(round_3).collect(),
+            poses: layout
+                .moving_poses(cell)
+                .iter()
+                .map(|p| p.as_ref().map(pose_array))
+                .collect(),
+        });
+    }
+}
+
+impl Observer for Recorder {
+    fn mission_start(&mut self, mission: &str, cell: &Cell) {
+        if self.mission.is_some() {
+            self.offset_s += self.last_t_s;
+        }
+        self.mission = Some(self.mission.map_or(0, |m| m + 1));
+        self.last_t_s = cell.time_s();
+        self.spans.push((
+            mission.to_string(),
+            self.offset_s,
+            self.offset_s + self.last_t_s,
+        ));
+        self.next_sample = 0;
+        self.task = 0;
+        self.phase.clear();
+        if self.layout.is_none() {
+            let layout = cell.layout(&self.scene);
+            self.header = Some(header(&self.scene, self.seed, self.rate_hz, cell, &layout));
+            self.layout = Some(layout);
+        }
+        self.stepped(cell);
+    }
+
+    fn stepped(&mut self, cell: &Cell) {
+        let t = cell.time_s();
+        self.last_t_s = t;
+        if let Some(span) = self.spans.last_mut() {
+            span.2 = self.offset_s + t;
+        }
+        // Sample n is due at n / rate; half a step early counts, so that rounding neither
+        // drifts nor samples twice. A step longer than the period skips samples.
+        let t_late = t + 0.5 * cell.dt_s();
+        if t_late < self.next_sample as f64 / self.rate_hz {
+            return;
+        }
+        self.sample(cell);
+        self.next_sample = (t_late * self.rate_hz).floor() as u64 + 1;
+    }
+
+    fn phase(&mut self, task: usize, phase: &str) {
+        self.task = task;
+        self.phase = phase.to_string();
+        let Some(mission) = self.mission else {
+            return;
+        };
+        let cube = self
+            .scene
+            .missions
+            .get(mission)
+            .and_then(|m| m.tasks.get(task.checked_sub(1)?))
+            .map(|t| t.cube.clone())
+            .unwrap_or_default();
+        self.events.push(Event::Phase {
+            t_s: round_6(self.offset_s + self.last_t_s),
+            mission,
+            mission_t_s: round_6(self.last_t_s),
+            task,
+            cube,
+            phase: phase.to_string(),
+        });
+    }
+}
+
+fn header(scene: &Scene, seed: u64, rate_hz: f64, cell: &Cell, layout: &Layout) -> Header {
+    let bodies = layout
+        .bodies
+        .iter()
+        .map(|b| BodyRecord {
+            name: b.name.clone(),
+            fixed: b.fixed,
+            pose: pose_array(&b.world_from_body),
+        })
+        .collect();
+    let shapes = layout
+        .shapes
+        .iter()
+        .map(|s| ShapeRecord {
+            body: s.body,
+            name: s.name.clone(),
+            color_rgb: s.color_rgb,
+            pose: pose_array(&s.body_from_shape),
+            geometry: match &s.shape {
+                Shape::Cuboid { half_extents_m } => Geometry::Cuboid {
+                    half_extents_m: half_extents_m.map(round_6),
+                },
+                Shape::Cylinder {
+                    radius_m,
+                    half_height_m,
+                } => Geometry::Cylinder {
+                    radius_m: round_6(*radius_m),
+                    half_height_m: round_6(*half_height_m),
+                },
+                Shape::Ball { radius_m } => Geometry::Ball {
+                    radius_m: round_6(*radius_m),
+                },
+                Shape::Capsule { a_m, b_m, radius_m } => Geometry::Capsule {
+                    a_m: a_m.map(round_6),
+                    b_m: b_m.map(round_6),
+                    radius_m: round_6(*radius_m),
+                },
+            },
+        })
+        .collect();
+    let cubes = scene
+        .cubes
+        .iter()
+        .filter_map(|(name, cube)| {
+            Some(CubeRecord {
+                name: name.clone(),
+                body: layout.body_index(&format!("cube {name}"))?,
+                size_m: cube.size_m,
+                color_rgb: cube.color_rgb,
+            })
+        })
+        .collect();
+    let missions = scene
+        .missions
+        .iter()
+        .map(|m| MissionRecord {
+            name: m.name.clone(),
+            tasks: m
+                .tasks
+                .iter()
+                .map(|t| TaskRecord {
+                    cube: t.cube.clone(),
+                    place: match &t.place {
+                        Place::Table { table, at_m } if *at_m == [0.0, 0.0] => {
+                            format!("table {table}")
+                        }
+                        Place::Table { table, at_m } => {
+                            format!("table {table} at ({:.3}, {:.3})", at_m[0], at_m[1])
+                        }
+                        Place::OnCube { on } => format!("on {on}"),
+                    },
+                })
+                .collect(),
+        })
+        .collect();
+    Header {
+        format: FORMAT,
+        version: FORMAT_VERSION,
+        rate_hz,
+        dt_s: cell.dt_s(),
+        seed,
+        scene_file: scene.source.as_ref().map(|p| p.display().to_string()),
+        arm_joints: cell.arm_joint_names().to_vec(),
+        bodies,
+        shapes,
+        cubes,
+        missions,
+    }
+}
+
+fn round_6(x: f64) -> f64 {
+    // `+ 0.0` turns -0.0 into 0.0.
+    (x * 1e6).round() / 1e6 + 0.0
+}
+
+fn round_3(x: f64) -> f64 {
+    (x * 1e3).round() / 1e3 + 0.0
+}
+
+fn pose_array(iso: &Isometry3<f64>) -> PoseArray {
+    let t = iso.translation.vector;
+    let q = iso.rotation.quaternion();
+    [t.x, t.y, t.z, q.i, q.j, q.k, q.w].map(round_6)
+}
