@@ -48,6 +48,11 @@ struct Args {
     /// Write plots of the run (PNG and SVG) into this folder
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
+
+    /// Benchmark: run the scene N times (one core, nothing recorded) and print the median
+    /// wall time, real-time factor and steps per second; exit 0 if every run passed
+    #[arg(long, value_name = "N")]
+    bench: Option<usize>,
 }
 
 fn main() {
@@ -62,6 +67,12 @@ fn main() {
         .with_target(false)
         .without_time()
         .init();
+    if let Some(runs) = args.bench {
+        match bench(&args, runs) {
+            Ok(pass) => std::process::exit(if pass { EXIT_PASS } else { EXIT_FAIL }),
+            Err(e) => exit_could_not_run(e),
+        }
+    }
     match run(&args) {
         Ok(report) => {
             if !args.quiet {
@@ -73,6 +84,46 @@ fn main() {
         }
         Err(e) => exit_could_not_run(e),
     }
+}
+
+/// `--bench N`: the medians of N identical runs (the machines are shared and noisy: medians,
+/// not means or minima).
+fn bench(args: &Args, runs: usize) -> anyhow::Result<bool> {
+    let scene = args.scene.load()?;
+    let runs = runs.max(1);
+    let mut walls = Vec::with_capacity(runs);
+    let mut all_pass = true;
+    let mut last = None;
+    for i in 0..runs {
+        let report = run_scene(&scene, args.seed)?;
+        all_pass &= report.verdict == Verdict::Pass;
+        tracing::info!(run = i + 1, wall_s = report.wall_time_s, "bench run");
+        walls.push(report.wall_time_s);
+        last = Some(report);
+    }
+    walls.sort_by(f64::total_cmp);
+    let median = if runs % 2 == 1 {
+        walls[runs / 2]
+    } else {
+        (walls[runs / 2 - 1] + walls[runs / 2]) / 2.0
+    };
+    if let Some(report) = last {
+        println!(
+            "{} runs of {}: median wall {:.3} s (min {:.3}, max {:.3}); {:.1} s simulated; \
+             real-time factor {:.1}x; {:.0} steps/s ({} steps of {:.4} s)",
+            runs,
+            args.scene.scene.display(),
+            median,
+            walls[0],
+            walls[runs - 1],
+            report.sim_time_s,
+            report.sim_time_s / median,
+            report.steps as f64 / median,
+            report.steps,
+            report.dt_s
+        );
+    }
+    Ok(all_pass)
 }
 
 fn run(args: &Args) -> anyhow::Result<RunReport> {
