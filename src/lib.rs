@@ -9,6 +9,7 @@ pub mod plots;
 pub mod record;
 pub mod replay;
 pub mod run;
+pub mod sweep;
 
 use std::path::PathBuf;
 

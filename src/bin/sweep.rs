@@ -1,0 +1,405 @@
+//! `sweep`: run a scene's missions over a grid of parameter values and seeds, in parallel, and
+//! write where the cell stops working (`runs.csv`, `summary.csv`, `success.svg`/`.png`);
+//! `sweep merge` combines the outputs of `--shard I/N` runs; `--find-threshold` bisects one key.
+//!
+//! Exit 0 when the sweep ran (whatever its runs' verdicts) and, with `--find-threshold`, every
+//! search found a threshold; 1 when a search's range did not bracket one; 2 when the sweep
+//! could not run (bad argument, unknown key, scene that does not load, unwritable output).
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use ur5cell::sweep::{
+    Manifest, Outcome, Param, PointSummary, RunRow, Shard, SweepError, SweepSpec, THRESHOLD_FILE,
+    ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, run_plan,
+    summarize, threshold_json, write_outputs,
+};
+use ur5cell::{EXIT_COULD_NOT_RUN, EXIT_FAIL, EXIT_PASS, SceneArgs, program_name};
+
+/// Sweep scene parameters over a grid and seeds, and learn where the cell stops working.
+///
+/// Seed k of every grid point is k (0..N): the same seed gives the same start perturbation
+/// (`[perturb]`) at every point. Writes DIR/runs.csv, DIR/summary.csv (Wilson 95% intervals),
+/// DIR/success.svg and DIR/success.png and DIR/sweep.json; identical for any --jobs and for
+/// shards merged, except the wall_time_s column.
+#[derive(Debug, Parser)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Combine the outputs of `sweep --shard I/N` runs (every I of N once) into the output of
+    /// the whole grid, as one unsharded run would have written it
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The shards' output directories
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+
+    /// Where to write the merged output
+    #[arg(long, value_name = "DIR", default_value = "sweep-out")]
+    out: PathBuf,
+
+    /// Print nothing but errors and warnings
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Args)]
+struct RunArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+
+    /// A swept scene key and its values (repeat for a grid; the first is the plot's x axis):
+    /// KEY=0.3,0.6,1 (TOML values), KEY=START:STOP:STEP (inclusive),
+    /// KEY=log:START:STOP:COUNT (COUNT log-spaced values)
+    #[arg(long = "param", value_name = "KEY=VALUES")]
+    params: Vec<String>,
+
+    /// Runs per grid point, with seeds 0..N
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: u64,
+
+    /// Runs in parallel [default: the number of cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    jobs: Option<u64>,
+
+    /// The output directory
+    #[arg(long, value_name = "DIR", default_value = "sweep-out")]
+    out: PathBuf,
+
+    /// Run only the I-th of N slices of the grid (point i when i % N == I - 1); combine the
+    /// slices with `sweep merge`
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
+
+    /// Run only this mission (repeatable); default: every mission of the scene
+    #[arg(long = "mission", value_name = "NAME")]
+    missions: Vec<String>,
+
+    /// Shortcut for --set perturb.position_m=M: cubes start up to ±M off in x and y
+    #[arg(long, value_name = "M")]
+    perturb_position_m: Option<f64>,
+
+    /// Shortcut for --set perturb.yaw_rad=RAD: cubes start up to ±RAD off in yaw
+    #[arg(long, value_name = "RAD")]
+    perturb_yaw_rad: Option<f64>,
+
+    /// Bisect KEY in [LO, HI] for the smallest value at which every seed passes (at each
+    /// point of the --param grid, if any); writes DIR/threshold.json
+    #[arg(long, value_name = "KEY=LO:HI", conflicts_with = "shard")]
+    find_threshold: Option<String>,
+
+    /// Bisection steps of --find-threshold, after checking that HI passes and LO fails
+    #[arg(long, default_value_t = 8, requires = "find_threshold")]
+    probes: usize,
+
+    /// Print nothing but errors and warnings (no table, no progress bar)
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("error")),
+        )
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .without_time()
+        .init();
+    let code = match &cli.command {
+        Some(Command::Merge(args)) => merge_shards(args),
+        None => sweep(&cli.run),
+    };
+    match code {
+        Ok(code) => std::process::exit(code),
+        Err(e) => could_not_run(&e),
+    }
+}
+
+/// Prints every line of `e` prefixed with the program's name and exits 2.
+fn could_not_run(e: &SweepError) -> ! {
+    let name = program_name();
+    for line in e.lines() {
+        eprintln!("{name}: {line}");
+    }
+    std::process::exit(EXIT_COULD_NOT_RUN)
+}
+
+fn warn(message: &str) {
+    eprintln!("{}: warning: {message}", program_name());
+}
+
+fn sweep(args: &RunArgs) -> Result<i32, SweepError> {
+    let params = args
+        .params
+        .iter()
+        .map(|p| Param::parse(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let threshold = args
+        .find_threshold
+        .as_deref()
+        .map(|t| ThresholdSpec::parse(t, args.probes))
+        .transpose()?;
+    if params.is_empty() && threshold.is_none() {
+        return Err(SweepError::Usage(
+            "nothing to sweep: give --param KEY=VALUES or --find-threshold KEY=LO:HI".into(),
+        ));
+    }
+    let mut set = args.scene.set.clone();
+    if let Some(m) = args.perturb_position_m {
+        set.push(format!("perturb.position_m={}", format_number(m)));
+    }
+    if let Some(r) = args.perturb_yaw_rad {
+        set.push(format!("perturb.yaw_rad={}", format_number(r)));
+    }
+    let spec = SweepSpec {
+        scene: args.scene.scene.clone(),
+        set,
+        missions: args.missions.clone(),
+        params,
+        seeds: args.seeds,
+    };
+    let plan = plan(&spec, args.shard)?;
+    if spec.seeds > 1 && plan.seeds_are_identical() {
+        warn(&format!(
+            "the scene has no [perturb] (and no perception noise), so the {} seeds only repeat the same run; \
+             set [perturb] position_m / yaw_rad or --perturb-position-m / --perturb-yaw-rad",
+            spec.seeds
+        ));
+    }
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    match threshold {
+        Some(t) => search(args, &plan, &t, jobs),
+        None => run_grid(args, &plan, jobs),
+    }
+}
+
+fn progress(len: usize, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {msg}",
+    )
+    .map(|s| s.progress_chars("=> "))
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+fn run_grid(args: &RunArgs, plan: &ur5cell::sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
+    let bar = progress(plan.runs(), args.quiet);
+    let passes = AtomicUsize::new(0);
+    let wall = Instant::now();
+    let rows = run_plan(plan, jobs, &|row: &RunRow| {
+        if row.outcome == Outcome::Pass {
+            passes.fetch_add(1, Ordering::Relaxed);
+        }
+        bar.set_message(format!("{} passed", passes.load(Ordering::Relaxed)));
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    let manifest = Manifest::new(&plan.spec, plan.grid.len(), plan.shard);
+    let (files, warnings) = write_outputs(&args.out, &manifest, &rows)?;
+    for w in &warnings {
+        warn(w);
+    }
+    if !args.quiet {
+        print_summary(&manifest, &summarize(&rows));
+        let shard = plan
+            .shard
+            .map(|s| format!(" (shard {s})"))
+            .unwrap_or_default();
+        println!(
+            "{} runs{shard} in {wall_s:.1} s wall on {jobs} job{}; wrote {}",
+            rows.len(),
+            if jobs == 1 { "" } else { "s" },
+            files
+                .iter()
+                .map(|f| f.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(EXIT_PASS)
+}
+
+fn merge_shards(args: &MergeArgs) -> Result<i32, SweepError> {
+    let (manifest, rows) = merge(&args.dirs)?;
+    let (files, warnings) = write_outputs(&args.out, &manifest, &rows)?;
+    for w in &warnings {
+        warn(w);
+    }
+    if !args.quiet {
+        print_summary(&manifest, &summarize(&rows));
+        println!(
+            "merged {} shard{} ({} runs); wrote {}",
+            args.dirs.len(),
+            if args.dirs.len() == 1 { "" } else { "s" },
+            rows.len(),
+            files
+                .iter()
+                .map(|f| f.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(EXIT_PASS)
+}
+
+/// The summary as a table on stdout.
+fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
+    let mut out = std::io::stdout().lock();
+    let keys: Vec<&str> = manifest
+        .spec
+        .params
+        .iter()
+        .map(|p| p.key.as_str())
+        .collect();
+    let widths: Vec<usize> = keys
+        .iter()
+        .enumerate()
+        .map(|(i, k)| {
+            summaries
+                .iter()
+                .filter_map(|s| s.values.get(i).map(|v| v.chars().count()))
+                .chain([k.chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut head = String::new();
+    for (k, w) in keys.iter().zip(&widths) {
+        head.push_str(&format!("{k:<w$}  "));
+    }
+    let _ = writeln!(
+        out,
+        "{head}{:>5} {:>6} {:>7}  {:<16}  failures",
+        "runs", "passes", "success", "95% interval"
+    );
+    for s in summaries {
+        let mut line = String::new();
+        for (v, w) in s.values.iter().zip(&widths) {
+            line.push_str(&format!("{v:<w$}  "));
+        }
+        let _ = writeln!(
+            out,
+            "{line}{:>5} {:>6} {:>7.2}  [{:.2}, {:.2}]      {}",
+            s.runs,
+            s.passes,
+            s.success_rate(),
+            s.interval.0,
+            s.interval.1,
+            s.failure_kinds_text()
+        );
+    }
+}
+
+fn search(
+    args: &RunArgs,
+    plan: &ur5cell::sweep::Plan,
+    spec: &ThresholdSpec,
+    jobs: usize,
+) -> Result<i32, SweepError> {
+    let most = plan.points.len() * (spec.steps + 2) * plan.spec.seeds as usize;
+    let bar = progress(most, args.quiet);
+    let wall = Instant::now();
+    let results = find_thresholds(plan, spec, jobs, &|_: &RunRow| bar.inc(1))?;
+    bar.finish_and_clear();
+    let wall_s = wall.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&args.out).map_err(|source| SweepError::Io {
+        path: args.out.clone(),
+        source,
+    })?;
+    let path = args.out.join(THRESHOLD_FILE);
+    let json = threshold_json(&plan.spec, spec, &results).map_err(|e| SweepError::Io {
+        path: path.clone(),
+        source: std::io::Error::other(e),
+    })?;
+    std::fs::write(&path, json).map_err(|source| SweepError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let seeds = plan.spec.seeds;
+    let mut all_found = true;
+    let mut out = std::io::stdout().lock();
+    for r in &results {
+        let at = plan
+            .spec
+            .params
+            .iter()
+            .zip(&r.values)
+            .map(|(p, v)| format!("{}={v}", p.key))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let at = if at.is_empty() {
+            at
+        } else {
+            format!(" at {at}")
+        };
+        let probes = r.search.probes.len();
+        let line = match (
+            r.search.status,
+            r.search.threshold,
+            r.search.largest_failing,
+        ) {
+            (ThresholdStatus::Found, Some(t), Some(f)) => format!(
+                "threshold{at}: {} = {} (passes all {seeds} seeds; {} fails; {probes} probes)",
+                spec.key,
+                format_number(t),
+                format_number(f)
+            ),
+            (ThresholdStatus::LoPasses, _, _) => {
+                all_found = false;
+                format!(
+                    "no threshold{at}: {} = {} (LO) already passes all {seeds} seeds: lower LO",
+                    spec.key,
+                    format_number(spec.lo)
+                )
+            }
+            _ => {
+                all_found = false;
+                format!(
+                    "no threshold{at}: {} = {} (HI) does not pass all {seeds} seeds: raise HI",
+                    spec.key,
+                    format_number(spec.hi)
+                )
+            }
+        };
+        let _ = writeln!(out, "{line}");
+    }
+    if !args.quiet {
+        let runs: usize = results
+            .iter()
+            .flat_map(|r| r.search.probes.iter().map(|p| p.runs))
+            .sum();
+        let _ = writeln!(
+            out,
+            "{runs} runs in {wall_s:.1} s wall on {jobs} job{}; wrote {}",
+            if jobs == 1 { "" } else { "s" },
+            path.display()
+        );
+    }
+    Ok(if all_found { EXIT_PASS } else { EXIT_FAIL })
+}

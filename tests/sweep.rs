@@ -1,0 +1,257 @@
+//! End-to-end: the `sweep` binary on short sweeps of the default scene's segregation mission.
+//! A 3-point force sweep (0.3 N slips, 1.6 N and 20 N hold), run once with `--jobs 2`, is the
+//! reference that `--jobs 1` and two merged shards must reproduce byte for byte (but for the
+//! wall-time column); bad arguments must stop with exit 2 before anything runs.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+const FORCES: &str = "gripper.force_n=0.3,1.6,20";
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir()
+        .join(format!("sweep-test-{}", std::process::id()))
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn sweep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("sweep runs")
+}
+
+fn code(out: &Output) -> i32 {
+    out.status.code().unwrap_or(-1)
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Runs the force sweep into `dir` with `extra` arguments and checks it exits 0.
+fn force_sweep(dir: &Path, extra: &[&str]) {
+    let dir_text = dir.to_string_lossy();
+    let mut args = vec![
+        "--param",
+        FORCES,
+        "--mission",
+        "segregation",
+        "--quiet",
+        "--out",
+        &dir_text,
+    ];
+    args.extend_from_slice(extra);
+    let out = sweep(&args);
+    assert_eq!(code(&out), 0, "sweep {args:?}: {}", stderr(&out));
+}
+
+/// The reference: the force sweep with `--jobs 2`.
+fn reference() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = scratch("reference");
+        force_sweep(&dir, &["--jobs", "2"]);
+        dir
+    })
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `runs.csv` without its last column (`wall_time_s`, the only one that may differ).
+fn runs_without_wall_time(dir: &Path) -> String {
+    read(&dir.join("runs.csv"))
+        .lines()
+        .map(|line| line.rsplit_once(',').map_or(line, |(rest, _)| rest))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn assert_same_outputs(a: &Path, b: &Path) {
+    assert_eq!(runs_without_wall_time(a), runs_without_wall_time(b));
+    for file in ["summary.csv", "sweep.json", "success.svg"] {
+        assert_eq!(read(&a.join(file)), read(&b.join(file)), "{file} differs");
+    }
+    let png = |d: &Path| std::fs::read(d.join("success.png")).expect("a PNG");
+    assert_eq!(png(a), png(b), "success.png differs");
+}
+
+/// The summary's (force, runs, passes, success rate) per point.
+fn summary(dir: &Path) -> Vec<(String, String, String, String)> {
+    read(&dir.join("summary.csv"))
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            (f[1].into(), f[2].into(), f[3].into(), f[6].into())
+        })
+        .collect()
+}
+
+#[test]
+fn force_sweep_fails_below_coulombs_bound_and_holds_above() {
+    let dir = reference();
+    let s = summary(dir);
+    let expected = [("0.3", "0.0000"), ("1.6", "1.0000"), ("20", "1.0000")];
+    assert_eq!(s.len(), 3, "{s:?}");
+    for ((force, runs, _, rate), (want_force, want_rate)) in s.iter().zip(expected) {
+        assert_eq!(
+            (force.as_str(), runs.as_str(), rate.as_str()),
+            (want_force, "1", want_rate)
+        );
+    }
+    let runs = read(&dir.join("runs.csv"));
+    let lines: Vec<&str> = runs.lines().collect();
+    assert_eq!(lines.len(), 4, "{runs}");
+    assert!(lines[0].starts_with("point,gripper.force_n,seed,verdict,failures,"));
+    assert!(lines[1].starts_with("0,0.3,0,fail,slip"), "{}", lines[1]);
+    assert!(lines[3].starts_with("2,20,0,pass,"), "{}", lines[3]);
+    let svg = read(&dir.join("success.svg"));
+    for label in [
+        "gripper.force_n (log scale)",
+        "success rate (Wilson 95% interval)",
+    ] {
+        assert!(svg.contains(label), "the SVG has no `{label}`");
+    }
+    let png = std::fs::read(dir.join("success.png")).expect("a PNG");
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
+}
+
+#[test]
+fn one_job_gives_the_same_outputs_as_two() {
+    let dir = scratch("jobs1");
+    force_sweep(&dir, &["--jobs", "1"]);
+    assert_same_outputs(reference(), &dir);
+}
+
+#[test]
+fn two_shards_merged_give_the_same_outputs_as_one_run() {
+    let one = scratch("shard1");
+    let two = scratch("shard2");
+    force_sweep(&one, &["--shard", "1/2", "--jobs", "1"]);
+    force_sweep(&two, &["--shard", "2/2", "--jobs", "1"]);
+    let shard_points = |d: &Path| -> Vec<String> {
+        read(&d.join("runs.csv"))
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap_or("").to_string())
+            .collect()
+    };
+    assert_eq!(shard_points(&one), ["0", "2"]);
+    assert_eq!(shard_points(&two), ["1"]);
+
+    let merged = scratch("merged");
+    let merged_text = merged.to_string_lossy();
+    // Given in reverse order: merge puts the rows back in grid order.
+    let out = sweep(&[
+        "merge",
+        &two.to_string_lossy(),
+        &one.to_string_lossy(),
+        "--out",
+        &merged_text,
+        "--quiet",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_same_outputs(reference(), &merged);
+
+    // A missing shard is refused.
+    let out = sweep(&["merge", &one.to_string_lossy(), "--out", &merged_text]);
+    assert_eq!(code(&out), 2);
+    assert!(
+        stderr(&out).contains("missing shards 2/2"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn bad_arguments_stop_before_anything_runs() {
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["--param", "gripper.force_n=1:"],
+            "sweep: --param gripper.force_n=1:: a range is",
+        ),
+        (
+            &["--param", "gripper.forse_n=1,2"],
+            "gripper.forse_n: unknown key",
+        ),
+        (
+            &["--param", "gripper.force_n=1,strong"],
+            "is not a TOML value",
+        ),
+        (
+            &["--param", "gripper.force_n=1", "--mission", "juggling"],
+            "no mission named `juggling`",
+        ),
+        (&["--seeds", "3"], "nothing to sweep"),
+    ];
+    for (args, message) in cases {
+        let out = sweep(args);
+        let err = stderr(&out);
+        assert_eq!(code(&out), 2, "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_invalid_point_is_an_error_row_and_identical_seeds_are_warned_about() {
+    let dir = scratch("invalid");
+    let dir_text = dir.to_string_lossy();
+    let out = sweep(&[
+        "--param",
+        "physics.dt_s=0.5",
+        "--seeds",
+        "2",
+        "--out",
+        &dir_text,
+        "--quiet",
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert!(stderr(&out).contains("no [perturb]"), "{}", stderr(&out));
+    let runs = read(&dir.join("runs.csv"));
+    let rows: Vec<&str> = runs.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{runs}");
+    for row in rows {
+        assert!(row.starts_with("0,0.5,"), "{row}");
+        assert!(row.contains(",error,"), "{row}");
+        assert!(row.contains("physics.dt_s"), "{row}");
+    }
+    assert!(read(&dir.join("summary.csv")).contains(",2,0,0,2,0.0000,"));
+}
+
+#[test]
+fn a_threshold_range_that_does_not_bracket_says_so() {
+    let dir = scratch("threshold");
+    let out = sweep(&[
+        "--find-threshold",
+        "gripper.force_n=0.2:0.3",
+        "--mission",
+        "segregation",
+        "--out",
+        &dir.to_string_lossy(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(code(&out), 1, "{stdout} {}", stderr(&out));
+    assert!(
+        stdout.contains("gripper.force_n = 0.3 (HI) does not pass"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("threshold.json"))).expect("JSON");
+    assert_eq!(json["results"][0]["status"], "hi_fails");
+    assert_eq!(
+        json["results"][0]["probes"].as_array().map(Vec::len),
+        Some(1)
+    );
+}
