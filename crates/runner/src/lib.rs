@@ -53,6 +53,24 @@ pub enum RunError {
     /// The scene names something the plant does not have.
     #[error("the plant has no cube '{0}'")]
     UnknownCube(String),
+    /// The scene given to [`run_mission`] does not validate: it was changed after loading
+    /// (a [`perturbed`] start with no valid draw, a sweep's variant).
+    #[error("{why}: {}{}", problems.first().map_or("", String::as_str), more(problems.len()))]
+    InvalidScene {
+        /// Why the scene changed, e.g. `no valid start in 100 draws of [perturb] (...)`.
+        why: String,
+        /// One line per problem, each naming the scene file and the key path.
+        problems: Vec<String>,
+    },
+}
+
+/// ` (and N more problems)` for a message that shows the first of `count` problems.
+fn more(count: usize) -> String {
+    match count {
+        0 | 1 => String::new(),
+        2 => " (and 1 more problem)".to_string(),
+        n => format!(" (and {} more problems)", n - 1),
+    }
 }
 
 /// Options of a run that are not part of the scene.
@@ -82,6 +100,9 @@ struct Held {
 }
 
 /// Executes one mission on `plant`, which must be freshly built from `scene`.
+///
+/// The scene is validated first ([`Scene::validate`]): one changed after loading and no
+/// longer valid is an error, not a run.
 pub fn run_mission<P: Plant>(
     plant: &mut P,
     scene: &Scene,
@@ -89,6 +110,22 @@ pub fn run_mission<P: Plant>(
     model: &UrModel,
     options: &RunOptions,
 ) -> Result<MissionReport, RunError> {
+    scene.validate().map_err(|e| {
+        let p = &scene.perturb;
+        let why = if p.position_m != 0.0 || p.yaw_rad != 0.0 {
+            format!(
+                "no valid start in {MAX_PERTURB_DRAWS} draws of [perturb] \
+                 (position_m = {}, yaw_rad = {})",
+                p.position_m, p.yaw_rad
+            )
+        } else {
+            "the scene changed after loading is invalid".to_string()
+        };
+        RunError::InvalidScene {
+            why,
+            problems: e.lines(),
+        }
+    })?;
     for name in scene.cubes.keys() {
         if plant.cube_pose(name).is_none() {
             return Err(RunError::UnknownCube(name.clone()));
@@ -119,14 +156,17 @@ pub fn run_mission<P: Plant>(
             }
         }
     }
-    // Withdraw (open, retreat happened in the task) and settle before judging.
+    // Withdraw (open, retreat happened in the task) and settle before judging; a mission
+    // out of time is judged as it stands (settling would only report the timeout again).
     exec.held = None;
     exec.task_deadline_s = f64::INFINITY;
-    exec.phase("settle");
-    match exec.settle(scene.verdict.settle_s) {
-        Ok(()) => {}
-        Err(Stop::Failed(f)) => failures.push(f),
-        Err(Stop::Error(e)) => return Err(e),
+    if exec.plant.time_s() <= exec.mission_deadline_s {
+        exec.phase("settle");
+        match exec.settle(scene.verdict.settle_s) {
+            Ok(()) => {}
+            Err(Stop::Failed(f)) => failures.push(f),
+            Err(Stop::Error(e)) => return Err(e),
+        }
     }
     let cubes = exec.judge(mission, &mut failures);
     failures.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
@@ -601,6 +641,15 @@ impl<'a, P: Plant> Exec<'a, P> {
         let dt = self.plant.dt_s();
         let q = self.plant.arm_q();
         let command: ArmCommand = self.servo.step(&self.hold.q, &self.hold.qd, &q, dt);
+        // Never hand the plant a non-finite target (rapier's motor constraints can panic on
+        // one): it means the measured state or the plan went non-finite.
+        let finite = |j: &Joints| j.iter().all(|x| x.is_finite());
+        if !(finite(&command.q_target) && finite(&command.qd_target)) {
+            return Err(Stop::Error(RunError::Plant(PlantError::NonFinite {
+                step: self.steps + 1,
+                body: "arm command".to_string(),
+            })));
+        }
         self.plant.command_arm(&command);
         self.plant.step()?;
         self.steps += 1;
@@ -802,9 +851,19 @@ pub fn tilt_deg(rotation: &UnitQuaternion<f64>) -> f64 {
     best.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
+/// How many perturbations [`perturbed`] draws, at most, looking for a valid layout.
+pub const MAX_PERTURB_DRAWS: usize = 100;
+
 /// The scene with its cubes' start poses perturbed by `[perturb]` (uniform in
 /// `±position_m` in x and y and `±yaw_rad` about z), drawn from `seed`. With no perturbation
 /// configured the scene is returned unchanged, whatever the seed.
+///
+/// A draw that leaves the layout invalid (two cubes overlapping, a cube over no table or cut
+/// into another table: what [`Scene::validate`] checks) is discarded and the next numbers of
+/// the same seeded stream are drawn, up to [`MAX_PERTURB_DRAWS`] times: the start poses are
+/// uniform over the valid layouts, and the same seed always gives the same scene. If no draw
+/// is valid (a perturbation too large for the cell) the last one is returned, and
+/// [`run_mission`] refuses to run it with [`RunError::InvalidScene`].
 pub fn perturbed(scene: &Scene, seed: u64) -> Scene {
     let p = &scene.perturb;
     if p.position_m == 0.0 && p.yaw_rad == 0.0 {
@@ -812,11 +871,20 @@ pub fn perturbed(scene: &Scene, seed: u64) -> Scene {
     }
     let mut rng = control::SplitMix64::new(seed ^ 0x05ee_d0fc_0be5);
     let mut out = scene.clone();
-    for cube in out.cubes.values_mut() {
-        let mut uniform = |half: f64| half * (2.0 * rng.next_f64() - 1.0);
-        cube.position_m[0] += uniform(p.position_m);
-        cube.position_m[1] += uniform(p.position_m);
-        cube.yaw_rad += uniform(p.yaw_rad);
+    for draw in 1..=MAX_PERTURB_DRAWS {
+        out = scene.clone();
+        for cube in out.cubes.values_mut() {
+            let mut uniform = |half: f64| half * (2.0 * rng.next_f64() - 1.0);
+            cube.position_m[0] += uniform(p.position_m);
+            cube.position_m[1] += uniform(p.position_m);
+            cube.yaw_rad += uniform(p.yaw_rad);
+        }
+        if out.validate().is_ok() {
+            if draw > 1 {
+                tracing::debug!(seed, draw, "perturbation re-drawn: earlier layouts invalid");
+            }
+            return out;
+        }
     }
     out
 }

@@ -5,8 +5,11 @@
 //! This crate owns the scene's schema and defaults, the override syntax, the checks that make a
 //! scene runnable (finite numbers, positive sizes and masses, cubes resting on a table top and not
 //! overlapping, tasks naming existing cubes and tables, the robot standing on a table, the URDF
-//! files existing) and the error messages, each naming the file and the key path. It reports
-//! every problem at once rather than stopping at the first.
+//! files existing, and the physics numbers, time step and time budgets within what a 32-bit
+//! float simulation survives and a run can finish: [`MIN_DT_S`], [`MAX_GRAVITY_M_S2`], ...)
+//! and the error messages, each naming the file and the key path. It reports every problem at
+//! once rather than stopping at the first. [`Scene::validate`] re-checks a scene changed after
+//! loading (a perturbed start).
 //!
 //! It knows nothing of rapier, of URDF content (it only checks that the files exist), of
 //! kinematics or reachability, or of time: a scene that validates may still describe a mission
@@ -57,7 +60,10 @@ use std::path::{Component, Path, PathBuf};
 use serde::Serialize;
 
 pub use error::{Problem, SceneError};
-pub use validate::{OVERLAP_EPSILON_M, REST_TOLERANCE_M};
+pub use validate::{
+    MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
+    MAX_JOINT_GAIN, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
+};
 
 /// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
 /// controller use, and the missions to run. It never changes once loaded.
@@ -94,16 +100,19 @@ pub struct Scene {
 /// `[physics]`: fixed-step simulation parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Physics {
-    /// Fixed time step; default 1/240 s. Must be in (0, 0.02].
+    /// Fixed time step; default 1/240 s. Must be in [1e-4, 0.02] ([`MIN_DT_S`], [`MAX_DT_S`]).
     pub dt_s: f64,
     /// Solver iterations per step; default 4. Must be in 1..=1000.
     pub solver_iterations: usize,
     /// Contact softness natural frequency; default 120 Hz (stiffer than rapier's 30 Hz, which
-    /// lets a 20 N grasp sink 11 mm into the cube). Must be positive.
+    /// lets a 20 N grasp sink 11 mm into the cube). Must be in (0, 1e4]
+    /// ([`MAX_CONTACT_FREQUENCY_HZ`]).
     pub contact_natural_frequency_hz: f64,
-    /// Contact damping ratio; default 5.0 (rapier's default). Must be positive.
+    /// Contact damping ratio; default 5.0 (rapier's default). Must be in (0, 1000]
+    /// ([`MAX_CONTACT_DAMPING_RATIO`]).
     pub contact_damping_ratio: f64,
-    /// Gravity in the world frame; default [0, 0, -9.81] m/s².
+    /// Gravity in the world frame; default [0, 0, -9.81] m/s². Each component must be within
+    /// ±1000 m/s² ([`MAX_GRAVITY_M_S2`]).
     pub gravity_m_s2: [f64; 3],
 }
 
@@ -131,10 +140,12 @@ pub struct Robot {
     pub base_yaw_rad: f64,
     /// Joint positions at the start, `shoulder_pan_joint` .. `wrist_3_joint`; required.
     pub home_q_rad: [f64; 6],
-    /// Joint position-motor stiffness; default 1e5 N·m/rad. Must be positive.
+    /// Joint position-motor stiffness; default 1e5 N·m/rad. Must be in (0, 1e12]
+    /// ([`MAX_JOINT_GAIN`]).
     pub joint_stiffness_nm_rad: f64,
     /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad`) N·m·s/rad
-    /// (computed from the stiffness actually loaded, overrides included). Must be >= 0.
+    /// (computed from the stiffness actually loaded, overrides included). Must be in
+    /// [0, 1e12] ([`MAX_JOINT_GAIN`]).
     pub joint_damping_nms_rad: f64,
     /// The arm link the gripper's root link is fixed to; default `"tool0"`.
     /// (The tool centre point is [`Gripper::tcp_link`].)
@@ -236,9 +247,10 @@ impl Default for Motion {
 /// `[limits]`: how long a task or mission may take (simulated time).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Limits {
-    /// Per task; default 60 s. Must be positive.
+    /// Per task; default 60 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]).
     pub task_timeout_s: f64,
-    /// Per mission; default 400 s. Must be positive.
+    /// Per mission; default 400 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]): it bounds the
+    /// length of every run, settle included.
     pub mission_timeout_s: f64,
 }
 
@@ -461,6 +473,26 @@ impl Scene {
         } else {
             Err(SceneError::Problems {
                 file: origin.to_path_buf(),
+                problems,
+            })
+        }
+    }
+
+    /// Checks a scene that was changed after loading (a perturbed start, a sweep's variant)
+    /// as the loader checks a file: every number's range, the layout (cubes resting on a table,
+    /// inside nothing, overlapping nothing) and the missions' references. The URDF files are
+    /// not looked at again. The error names [`Scene::source`] (or `<scene>`).
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let mut problems = Vec::new();
+        validate::check(self, &read::Broken::default(), &mut problems);
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(SceneError::Problems {
+                file: self
+                    .source
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from("<scene>")),
                 problems,
             })
         }

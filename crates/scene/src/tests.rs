@@ -379,7 +379,7 @@ fn physics_ranges() {
     has(
         &with_sets(&["physics.dt_s=0"]),
         "physics.dt_s",
-        "must be above 0.0 and at most 0.02",
+        "must be between 0.0001 and 0.02",
     );
     has(
         &with_sets(&["physics.dt_s=-0.001"]),
@@ -389,9 +389,16 @@ fn physics_ranges() {
     has(
         &with_sets(&["physics.dt_s=0.021"]),
         "physics.dt_s",
-        "at most 0.02, got 0.021",
+        "and 0.02, got 0.021",
     );
     ok(BASE, &["physics.dt_s=0.02"]);
+    ok(BASE, &["physics.dt_s=0.0001"]);
+    // Rounds to zero in the simulator's f32: the clock would never advance.
+    has(
+        &with_sets(&["physics.dt_s=1e-50"]),
+        "physics.dt_s",
+        "must be between 0.0001 and 0.02, got 1e-50",
+    );
     let p = with_sets(&["physics.solver_iterations=0"]);
     has(
         &p,
@@ -425,6 +432,81 @@ fn physics_ranges() {
         "must be positive",
     );
     has(&p, "physics.contact_damping_ratio", "must be positive");
+}
+
+#[test]
+fn numbers_that_would_overflow_the_simulators_f32_are_bounded() {
+    // Each of these panicked inside rapier (a NaN joint-motor bound) or hung the run.
+    let p = with_sets(&[
+        "physics.gravity_m_s2=[1e30, 0, -1e39]",
+        "physics.contact_natural_frequency_hz=1e39",
+        "physics.contact_damping_ratio=1e30",
+        "robot.joint_stiffness_nm_rad=1e39",
+        "robot.joint_damping_nms_rad=1e13",
+        "limits.task_timeout_s=1e39",
+        "limits.mission_timeout_s=3601",
+    ]);
+    has(
+        &p,
+        "physics.gravity_m_s2[0]",
+        "must be between -1000.0 and 1000.0",
+    );
+    has(&p, "physics.gravity_m_s2[2]", "got -1e39");
+    assert!(!p.iter().any(|q| q.path == "physics.gravity_m_s2[1]"));
+    has(
+        &p,
+        "physics.contact_natural_frequency_hz",
+        "must be at most 10000.0",
+    );
+    has(
+        &p,
+        "physics.contact_damping_ratio",
+        "must be at most 1000.0",
+    );
+    has(&p, "robot.joint_stiffness_nm_rad", "must be at most");
+    has(&p, "robot.joint_damping_nms_rad", "must be at most");
+    has(&p, "limits.task_timeout_s", "must be at most 3600.0");
+    has(
+        &p,
+        "limits.mission_timeout_s",
+        "must be at most 3600.0, got 3601",
+    );
+    assert_eq!(p.len(), 8, "{}", render(&p));
+    // The bounds themselves are accepted.
+    ok(
+        BASE,
+        &[
+            "physics.gravity_m_s2=[-1000, 1000, -1000]",
+            "physics.contact_natural_frequency_hz=1e4",
+            "physics.contact_damping_ratio=1e3",
+            "robot.joint_stiffness_nm_rad=1e12",
+            "robot.joint_damping_nms_rad=1e12",
+            "limits.task_timeout_s=3600",
+            "limits.mission_timeout_s=3600",
+        ],
+    );
+}
+
+#[test]
+fn validate_rechecks_a_scene_changed_after_loading() {
+    let scene = ok(BASE, &[]);
+    assert!(scene.validate().is_ok());
+    let mut moved = scene.clone();
+    moved.cubes.get_mut("blue").expect("blue").position_m[0] = -0.08;
+    let e = moved.validate().expect_err("overlap");
+    assert_eq!(e.problems().len(), 1, "{e}");
+    has(e.problems(), "cubes.blue.position_m", "overlaps cube red");
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}: ", origin().display())),
+        "{e}"
+    );
+    let mut off = scene;
+    off.cubes.get_mut("red").expect("red").position_m[1] = 0.8;
+    off.source = None;
+    let e = off.validate().expect_err("off the table");
+    has(e.problems(), "cubes.red.position_m", "over no table");
+    assert!(e.to_string().starts_with("<scene>: "), "{e}");
 }
 
 #[test]

@@ -17,7 +17,34 @@ pub const REST_TOLERANCE_M: f64 = 0.001;
 pub const OVERLAP_EPSILON_M: f64 = 1e-6;
 
 /// The largest physics step accepted, 0.02 s (50 Hz); contacts and motors need finer steps.
-const MAX_DT_S: f64 = 0.02;
+pub const MAX_DT_S: f64 = 0.02;
+
+/// The smallest physics step accepted, 1e-4 s (10 kHz). The simulator steps in `f32`: a step
+/// of 1e-50 s rounds to zero there and the simulated clock never advances (a run hung), and
+/// a mission at 1e-5 s would take about a million steps per simulated ten seconds.
+pub const MIN_DT_S: f64 = 1e-4;
+
+/// The largest magnitude of each gravity component, 1000 m/s² (about 100 g). The simulator
+/// runs in `f32`: gravity of 1e30 m/s² turned the state non-finite within one step and
+/// panicked inside rapier's joint-motor solver before the state check could stop the run.
+pub const MAX_GRAVITY_M_S2: f64 = 1000.0;
+
+/// The highest contact natural frequency accepted, 10 kHz (the default is 120 Hz).
+/// 1e39 Hz overflowed `f32` and panicked inside rapier.
+pub const MAX_CONTACT_FREQUENCY_HZ: f64 = 1e4;
+
+/// The largest contact damping ratio accepted, 1000 (the default is 5).
+/// 1e30 made rapier's contact constants non-finite and panicked inside its solver.
+pub const MAX_CONTACT_DAMPING_RATIO: f64 = 1e3;
+
+/// The largest joint-motor stiffness (N·m/rad) and damping (N·m·s/rad) accepted, 1e12
+/// (the default stiffness is 1e5). Beyond it the motor's `f32` constants lose all meaning.
+pub const MAX_JOINT_GAIN: f64 = 1e12;
+
+/// The longest time budget accepted for a task or a mission, 3600 s of simulated time.
+/// The mission budget is what bounds every run (a settle or a move of any length ends in a
+/// `timeout` failure), so it must itself be bounded.
+pub const MAX_TIMEOUT_S: f64 = 3600.0;
 
 /// All range and semantic checks. Parts listed in `broken` are skipped where their placeholder
 /// values would only cause follow-on problems.
@@ -59,8 +86,10 @@ fn file_problem(file: &Path) -> Option<String> {
 enum Rule {
     Positive,
     NonNegative,
-    /// lo < x <= hi
-    AboveAtMost(f64, f64),
+    /// 0 < x <= hi
+    PositiveAtMost(f64),
+    /// 0 <= x <= hi
+    NonNegativeAtMost(f64),
     /// lo < x < hi
     Between(f64, f64),
     /// lo <= x <= hi
@@ -71,8 +100,10 @@ fn rule(out: &mut Vec<Problem>, path: String, x: f64, rule: Rule) {
     let message = match rule {
         Rule::Positive if x <= 0.0 => "must be positive".to_string(),
         Rule::NonNegative if x < 0.0 => "must not be negative".to_string(),
-        Rule::AboveAtMost(lo, hi) if x <= lo || x > hi => {
-            format!("must be above {} and at most {}", number(lo), number(hi))
+        Rule::PositiveAtMost(_) if x <= 0.0 => "must be positive".to_string(),
+        Rule::NonNegativeAtMost(_) if x < 0.0 => "must not be negative".to_string(),
+        Rule::PositiveAtMost(hi) | Rule::NonNegativeAtMost(hi) if x > hi => {
+            format!("must be at most {}", number(hi))
         }
         Rule::Between(lo, hi) if x <= lo || x >= hi => {
             format!(
@@ -92,29 +123,48 @@ fn rule(out: &mut Vec<Problem>, path: String, x: f64, rule: Rule) {
 }
 
 fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
-    use Rule::{AboveAtMost, Between, NonNegative, Positive, Within};
+    use Rule::{Between, NonNegative, NonNegativeAtMost, Positive, PositiveAtMost, Within};
     let p = &scene.physics;
     rule(
         out,
         "physics.dt_s".into(),
         p.dt_s,
-        AboveAtMost(0.0, MAX_DT_S),
+        Within(MIN_DT_S, MAX_DT_S),
     );
+    for (i, g) in p.gravity_m_s2.iter().enumerate() {
+        let path = keys::index("physics.gravity_m_s2", i);
+        rule(out, path, *g, Within(-MAX_GRAVITY_M_S2, MAX_GRAVITY_M_S2));
+    }
     let f = p.contact_natural_frequency_hz;
     rule(
         out,
         "physics.contact_natural_frequency_hz".into(),
         f,
-        Positive,
+        PositiveAtMost(MAX_CONTACT_FREQUENCY_HZ),
     );
     let z = p.contact_damping_ratio;
-    rule(out, "physics.contact_damping_ratio".into(), z, Positive);
+    rule(
+        out,
+        "physics.contact_damping_ratio".into(),
+        z,
+        PositiveAtMost(MAX_CONTACT_DAMPING_RATIO),
+    );
 
     let r = &scene.robot;
     let k = r.joint_stiffness_nm_rad;
-    rule(out, "robot.joint_stiffness_nm_rad".into(), k, Positive);
+    rule(
+        out,
+        "robot.joint_stiffness_nm_rad".into(),
+        k,
+        PositiveAtMost(MAX_JOINT_GAIN),
+    );
     let c = r.joint_damping_nms_rad;
-    rule(out, "robot.joint_damping_nms_rad".into(), c, NonNegative);
+    rule(
+        out,
+        "robot.joint_damping_nms_rad".into(),
+        c,
+        NonNegativeAtMost(MAX_JOINT_GAIN),
+    );
 
     let g = &scene.gripper;
     rule(out, "gripper.force_n".into(), g.force_n, Positive);
@@ -164,13 +214,13 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
         out,
         "limits.task_timeout_s".into(),
         l.task_timeout_s,
-        Positive,
+        PositiveAtMost(MAX_TIMEOUT_S),
     );
     rule(
         out,
         "limits.mission_timeout_s".into(),
         l.mission_timeout_s,
-        Positive,
+        PositiveAtMost(MAX_TIMEOUT_S),
     );
 
     let v = &scene.verdict;
@@ -469,8 +519,8 @@ fn cube_on_table(name: &str, cube: &Cube, tables: &[(&String, &Table)], out: &mu
             path.clone(),
             format!(
                 "the cube's centre ({}, {}) is over no table: cubes must start resting on a table",
-                number(centre[0]),
-                number(centre[1])
+                metres(centre[0]),
+                metres(centre[1])
             ),
         )),
     }

@@ -2,9 +2,11 @@
 //! scene or an error that says something; a scene that loads survives its own round trip.
 //!
 //! Inputs: arbitrary bytes; TOML-like noise; `scenes/default.toml` cut short or with noise
-//! spliced in; and the default scene parsed, one random key deleted or its value replaced by a
-//! random TOML value, plus a random `--set` of a random path. The seed is fixed, so a failure
-//! reproduces.
+//! spliced in; the default scene parsed, one random key deleted or its value replaced by a
+//! random TOML value, plus a random `--set` of a random path; the default scene with up to
+//! four such mutations at once; and random `--set`s alone. Every error line names the file and
+//! is one line; a scene that loads also passes [`Scene::validate`]. The seed is fixed, so a
+//! failure reproduces.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -55,6 +57,11 @@ fn stub_sets() -> Vec<String> {
 fn check(text: &str, overrides: &[String]) -> Result<(), TestCaseError> {
     match Scene::from_toml_str(text, &origin(), overrides) {
         Ok(scene) => {
+            prop_assert!(
+                scene.validate().is_ok(),
+                "loaded but does not validate: {:?}",
+                scene.validate()
+            );
             let resolved = scene.to_toml_string();
             let again = Scene::from_toml_str(&resolved, &origin(), &[]);
             prop_assert!(
@@ -66,8 +73,11 @@ fn check(text: &str, overrides: &[String]) -> Result<(), TestCaseError> {
         Err(e) => {
             prop_assert!(!e.to_string().trim().is_empty());
             prop_assert!(!e.lines().is_empty());
+            let file = origin().display().to_string();
             for line in e.lines() {
                 prop_assert!(!line.trim().is_empty());
+                prop_assert!(!line.contains('\n') && !line.contains('\r'), "{line:?}");
+                prop_assert!(line.starts_with(&file), "{line:?} does not name the file");
             }
             if let SceneError::Problems { problems, .. } = &e {
                 prop_assert!(!problems.is_empty());
@@ -202,6 +212,11 @@ fn float() -> impl Strategy<Value = f64> {
         Just(0.0),
         Just(-0.0),
         Just(0.725),
+        // Beyond, near and below what the simulator's f32 holds.
+        Just(1e39),
+        Just(-1e30),
+        Just(1e-300),
+        Just(1e-50),
     ]
 }
 
@@ -313,6 +328,28 @@ proptest! {
         let mut sets = stub_sets();
         sets.extend(set);
         check(&text, &sets)?;
+    }
+
+    #[test]
+    fn a_default_scene_mutated_in_several_places_never_panics(
+        edits in vec((any::<Index>(), proptest::option::of(toml_value())), 1..5),
+        sets in vec(set_arg(), 0..3),
+    ) {
+        let mut mutated = default_table().clone();
+        for (which, replacement) in edits {
+            let all = paths(&mutated);
+            if all.is_empty() {
+                break;
+            }
+            let path = all[which.index(all.len())].clone();
+            mutated = mutate(&mutated, &path, replacement);
+        }
+        let Ok(text) = toml::to_string(&mutated) else {
+            return Ok(());
+        };
+        let mut all_sets = stub_sets();
+        all_sets.extend(sets);
+        check(&text, &all_sets)?;
     }
 
     #[test]
