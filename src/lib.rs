@@ -51,7 +51,15 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
     for cause in err.chain() {
         match cause.downcast_ref::<SceneError>() {
             Some(scene_error) => lines.extend(scene_error.lines()),
-            None => lines.extend(cause.to_string().lines().map(str::to_string)),
+            None => {
+                let text = cause.to_string();
+                // An error that prints its source (`mission X: <source>`) and also chains it
+                // would show the source twice: keep the line that already says it.
+                if lines.last().is_some_and(|l: &String| l.contains(text.as_str())) {
+                    continue;
+                }
+                lines.extend(text.lines().map(str::to_string));
+            }
         }
         // `SceneError::lines` already includes an `Io` error's reason.
         if matches!(
