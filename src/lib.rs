@@ -55,7 +55,10 @@ pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
                 let text = cause.to_string();
                 // An error that prints its source (`mission X: <source>`) and also chains it
                 // would show the source twice: keep the line that already says it.
-                if lines.last().is_some_and(|l: &String| l.contains(text.as_str())) {
+                if lines
+                    .last()
+                    .is_some_and(|l: &String| l.contains(text.as_str()))
+                {
                     continue;
                 }
                 lines.extend(text.lines().map(str::to_string));

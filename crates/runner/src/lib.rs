@@ -133,6 +133,9 @@ pub fn run_mission<P: Plant>(
     }
     let mut exec = Exec::new(plant, scene, model, options);
     let mut failures = Vec::new();
+    // Tasks that ran to the end; a cube whose task never finished is judged (not ok) but
+    // gets no failure of its own: the failure that stopped the mission explains it.
+    let mut done = 0;
     match exec.check_reachable(mission) {
         Some(f) => failures.push(f),
         None => {
@@ -141,7 +144,7 @@ pub fn run_mission<P: Plant>(
                 exec.task_deadline_s = exec.plant.time_s() + scene.limits.task_timeout_s;
                 exec.task = i + 1;
                 match exec.pick_and_place(task) {
-                    Ok(()) => {}
+                    Ok(()) => done = i + 1,
                     Err(Stop::Failed(f)) => {
                         tracing::warn!(kind = %f.kind, detail = %f.detail, "task failed");
                         failures.push(f);
@@ -168,7 +171,7 @@ pub fn run_mission<P: Plant>(
             Err(Stop::Error(e)) => return Err(e),
         }
     }
-    let cubes = exec.judge(mission, &mut failures);
+    let cubes = exec.judge(mission, done, &mut failures);
     failures.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     let verdict = if failures.is_empty() && cubes.iter().all(|c| c.ok) {
         Verdict::Pass
@@ -736,7 +739,12 @@ impl<'a, P: Plant> Exec<'a, P> {
     /// Judges every cube against its target: the last task's place for moved cubes (a stacked
     /// cube's target is the top of the cube beneath, where that cube is now), the start pose
     /// for the others.
-    fn judge(&mut self, mission: &Mission, failures: &mut Vec<Failure>) -> Vec<CubeResult> {
+    fn judge(
+        &mut self,
+        mission: &Mission,
+        done: usize,
+        failures: &mut Vec<Failure>,
+    ) -> Vec<CubeResult> {
         let finals: BTreeMap<String, Isometry3<f64>> = self
             .scene
             .cubes
@@ -747,7 +755,9 @@ impl<'a, P: Plant> Exec<'a, P> {
         let now = self.now();
         let mut out = Vec::new();
         for (name, cube) in &self.scene.cubes {
-            let last_task = mission.tasks.iter().rev().find(|t| &t.cube == name);
+            let last_index = mission.tasks.iter().rposition(|t| &t.cube == name);
+            let last_task = last_index.map(|i| &mission.tasks[i]);
+            let unfinished = last_index.is_some_and(|i| i >= done);
             let target = match last_task {
                 Some(task) => {
                     // A deliberate release offset is an experiment, not a target.
@@ -770,7 +780,10 @@ impl<'a, P: Plant> Exec<'a, P> {
             let upright = tilt <= v.tilt_tolerance_deg;
             let ok = placed && upright && at_rest;
             let fell = last_task.is_some() && error_z < -cube.size_m / 2.0;
-            if !upright || fell {
+            if unfinished {
+                // Not placed because the mission stopped earlier (it may still hang in the
+                // closed gripper): no failure of its own, the one that stopped it explains.
+            } else if !upright || fell {
                 failures.push(Failure {
                     kind: FailureKind::Topple,
                     cube: Some(name.clone()),
