@@ -258,6 +258,27 @@ impl<'a, P: Plant> Exec<'a, P> {
         })
     }
 
+    /// Where every cube of the scene is now (ground truth: for judging and watching, not for
+    /// the controller's decisions, which go through [`Self::observe`]).
+    fn cube_poses(&self) -> BTreeMap<String, Isometry3<f64>> {
+        self.scene
+            .cubes
+            .keys()
+            .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
+            .collect()
+    }
+
+    /// The controller's view of every cube (through the perception model).
+    fn observed_poses(&mut self) -> Result<BTreeMap<String, Isometry3<f64>>, Stop> {
+        let names: Vec<String> = self.scene.cubes.keys().cloned().collect();
+        let mut out = BTreeMap::new();
+        for name in names {
+            let pose = self.observe(&name)?;
+            out.insert(name, pose);
+        }
+        Ok(out)
+    }
+
     fn cube_size(&self, name: &str) -> f64 {
         self.scene.cubes.get(name).map(|c| c.size_m).unwrap_or(0.05)
     }
@@ -340,12 +361,7 @@ impl<'a, P: Plant> Exec<'a, P> {
     /// Before moving: every grasp and place pose of the mission (using planned targets for
     /// cubes moved earlier) must have an IK solution within the limits.
     fn check_reachable(&self, mission: &Mission) -> Option<Failure> {
-        let mut cubes: BTreeMap<String, Isometry3<f64>> = self
-            .scene
-            .cubes
-            .keys()
-            .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
-            .collect();
+        let mut cubes = self.cube_poses();
         let q_home = self.plant.arm_q();
         let world_from_base = self.plant.world_from_base();
         for (i, task) in mission.tasks.iter().enumerate() {
@@ -399,13 +415,8 @@ impl<'a, P: Plant> Exec<'a, P> {
 
     fn pick_and_place(&mut self, task: &Task) -> Result<(), Stop> {
         let name = task.cube.as_str();
-        self.watched = self
-            .scene
-            .cubes
-            .keys()
-            .filter(|n| n.as_str() != name)
-            .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
-            .collect();
+        self.watched = self.cube_poses();
+        self.watched.remove(name);
         let size = self.cube_size(name);
 
         // Approach: above the cube, fingers open.
@@ -413,13 +424,8 @@ impl<'a, P: Plant> Exec<'a, P> {
         let q = self.hold.q;
         let grasp = self.grasp_pose(&world_from_cube, &q);
         let target = {
-            let cubes: BTreeMap<String, Isometry3<f64>> = self
-                .scene
-                .cubes
-                .keys()
-                .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
-                .collect();
-            self.place_target(task, &cubes)
+            let seen = self.observed_poses()?;
+            self.place_target(task, &seen)
         };
         let mut place_guess = grasp;
         place_guess.translation = Translation3::from(target);
@@ -465,13 +471,8 @@ impl<'a, P: Plant> Exec<'a, P> {
         // Final descent, with the target re-read (the cube beneath may have moved) and the cube
         // re-measured in the hand.
         let target = {
-            let cubes: BTreeMap<String, Isometry3<f64>> = self
-                .scene
-                .cubes
-                .keys()
-                .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
-                .collect();
-            self.place_target(task, &cubes)
+            let seen = self.observed_poses()?;
+            self.place_target(task, &seen)
         };
         let c = correction(self)?;
         let release_z = target.z + PLACE_GAP_M + task.release_height_m;
@@ -745,12 +746,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         done: usize,
         failures: &mut Vec<Failure>,
     ) -> Vec<CubeResult> {
-        let finals: BTreeMap<String, Isometry3<f64>> = self
-            .scene
-            .cubes
-            .keys()
-            .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
-            .collect();
+        let finals = self.cube_poses();
         let v = &self.scene.verdict;
         let now = self.now();
         let mut out = Vec::new();
