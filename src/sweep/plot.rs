@@ -12,8 +12,6 @@
 //! `/usr/share/fonts`); with none, the PNG is drawn without text and a warning says so.
 
 use std::ops::Range;
-use std::path::PathBuf;
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -35,19 +33,7 @@ const MAX_VALUE_TICKS: usize = 12;
 /// Values spanning at least this factor (all positive) get a log axis.
 const LOG_AXIS_RATIO: f64 = 20.0;
 /// The font family every label uses.
-const FAMILY: &str = "sans-serif";
-/// Font files tried (after `$UR5CELL_FONT`) before searching `/usr/share/fonts`.
-const FONT_PATHS: [&str; 9] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-    "/usr/share/fonts/liberation-sans/LiberationSans-Regular.ttf",
-    "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
-    "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf",
-    "/usr/share/fonts/noto/NotoSans-Regular.ttf",
-    "/System/Library/Fonts/Supplemental/Arial.ttf",
-];
+const FAMILY: &str = crate::plots::FONT;
 /// Line colours, in group order (then repeated).
 const COLOURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -120,50 +106,10 @@ fn png_with(
     Ok(png_bytes)
 }
 
-/// Registers a TrueType font for [`FAMILY`] once; whether one was found.
+/// Registers the plots' TrueType font for [`FAMILY`] once (the lookup of
+/// [`crate::plots::register_font`]); whether one was found.
 fn font_registered() -> bool {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    *REGISTERED.get_or_init(|| {
-        for path in font_files() {
-            if let Ok(bytes) = std::fs::read(&path) {
-                // The font table needs 'static bytes; this is one font, read once per process.
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font(FAMILY, FontStyle::Normal, bytes).is_ok() {
-                    return true;
-                }
-            }
-        }
-        false
-    })
-}
-
-/// `$UR5CELL_FONT`, the well-known files, then every `.ttf` under `/usr/share/fonts` (sorted).
-fn font_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::env::var_os("UR5CELL_FONT")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain(FONT_PATHS.iter().map(PathBuf::from))
-        .collect();
-    let mut found = Vec::new();
-    let mut folders = vec![PathBuf::from("/usr/share/fonts")];
-    while let Some(folder) = folders.pop() {
-        let Ok(entries) = std::fs::read_dir(&folder) else {
-            continue;
-        };
-        for path in entries.flatten().map(|e| e.path()) {
-            if path.is_dir() {
-                folders.push(path);
-            } else if path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("ttf"))
-            {
-                found.push(path);
-            }
-        }
-    }
-    found.sort();
-    files.extend(found);
-    files
+    crate::plots::register_font().is_ok()
 }
 
 /// How a [`TextBackend`] handles text.
