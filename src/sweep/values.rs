@@ -65,20 +65,9 @@ impl Param {
     }
 }
 
-/// Splits at the first `=` outside a quoted key (as the scene's `--set` does).
+/// Splits at the first `=` outside a quoted key, exactly as the scene's `--set` does.
 pub(crate) fn split_key(arg: &str) -> Option<(&str, &str)> {
-    let mut quoted = false;
-    let mut escaped = false;
-    for (i, c) in arg.char_indices() {
-        match c {
-            _ if escaped => escaped = false,
-            '\\' if quoted => escaped = true,
-            '"' => quoted = !quoted,
-            '=' if !quoted => return Some((arg.get(..i)?, arg.get(i + 1..)?)),
-            _ => {}
-        }
-    }
-    None
+    scene::split_key_value(arg)
 }
 
 /// Parses VALUES: a list, a range `START:STOP:STEP` or a log range `log:START:STOP:COUNT`.

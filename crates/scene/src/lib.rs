@@ -60,6 +60,7 @@ use std::path::{Component, Path, PathBuf};
 use serde::Serialize;
 
 pub use error::{Problem, SceneError};
+pub use overrides::split_key_value;
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
     MAX_JOINT_GAIN, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,

@@ -79,8 +79,9 @@ fn apply_one(root: &mut TomlTable, arg: &str) -> Result<String, Problem> {
     Ok(path)
 }
 
-/// Splits `KEY=VALUE` at the first `=` outside a quoted key.
-fn split_key_value(arg: &str) -> Option<(&str, &str)> {
+/// Splits `KEY=VALUE` at the first `=` outside a quoted key (`cubes."a=b".mass_kg=1`):
+/// the syntax of `--set`, shared with every tool that takes `KEY=...` arguments.
+pub fn split_key_value(arg: &str) -> Option<(&str, &str)> {
     let mut quoted = false;
     let mut escaped = false;
     for (i, c) in arg.char_indices() {
