@@ -255,3 +255,37 @@ fn a_threshold_range_that_does_not_bracket_says_so() {
         Some(1)
     );
 }
+
+/// The bar: the smallest grip that carries the cube lies within 25 % of Coulomb's
+/// bound `m g / (2 mu)`, and not below it (a weaker grip must slip).
+#[test]
+fn the_threshold_search_lands_within_25_percent_of_coulombs_bound() {
+    let scene = scene::Scene::load(&repo().join("scenes/default.toml"), &[]).expect("scene");
+    let red = &scene.cubes["red"];
+    let g = -scene.physics.gravity_m_s2[2];
+    let bound = red.mass_kg * g / (2.0 * scene.gripper.pad_friction);
+    let dir = scratch("coulomb");
+    let out = sweep(&[
+        "--find-threshold",
+        "gripper.force_n=0.3:1.6",
+        "--probes",
+        "6",
+        "--mission",
+        "segregation",
+        "--quiet",
+        "--out",
+        &dir.to_string_lossy(),
+    ]);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("threshold.json"))).expect("JSON");
+    let result = &json["results"][0];
+    assert_eq!(result["status"], "found", "{result}");
+    let threshold = result["threshold"].as_f64().expect("a threshold");
+    let failing = result["largest_failing"].as_f64().expect("a failing probe");
+    assert!(
+        threshold >= bound && threshold <= 1.25 * bound,
+        "threshold {threshold:.3} N, Coulomb's bound {bound:.3} N"
+    );
+    assert!(failing < threshold, "{result}");
+}

@@ -1,10 +1,11 @@
 //! Joint servo: what a UR controller does between the trajectory and the motors.
 //!
 //! The sim's joint motor is a force-based PD spring, `torque = k (q_target - q) + c
-//! (qd_target - qd)` with `k` about 1e5 N m/rad and `c = 2 sqrt(k)` (see
-//! `shared/physics-notes.md`). Fed the trajectory directly it tracks with the velocity
-//! feed-forward, but any steady load shows up as a steady error `load / k`: gravity on the
-//! links and the carried cube's weight (measured: 0.012 deg at k = 1e5 holding a pick pose).
+//! (qd_target - qd)`; the scene's defaults are `k` = 1e4 N m/rad and `c` = 632 N m s/rad,
+//! overdamped on every joint (see `scene::Robot::DEFAULT_JOINT_STIFFNESS_NM_RAD` for why not
+//! stiffer). Fed the trajectory directly it tracks with the velocity feed-forward, but any
+//! steady load shows up as a steady error `load / k`: gravity on the links and the carried
+//! cube's weight (measured: 0.012 deg at k = 1e5 holding a pick pose).
 //!
 //! Holding against gravity is done by integral action, not gravity compensation: gravity
 //! compensation would need the link masses and centres of mass, which the controller does not
@@ -20,9 +21,10 @@
 //! the previous step's desired position (where the joints were asked to be at `t`) minus the
 //! measured one, so a moving trajectory does not bias the integral by `qd dt`.
 //!
-//! `ki` must stay well below the motor's natural frequency `sqrt(k / I)` (over 100 rad/s
-//! for the UR5's links at k = 1e5) for the loop to stay well damped; the default 10 /s
-//! removes a step in load with a time constant of about 0.1 s.
+//! `ki` must stay below the motor's own rate. For the overdamped default the motor is a first
+//! order lag with time constant `tau = c / k` (63 ms at k = 1e4, c = 632), and the loop's
+//! characteristic equation `tau s^2 + s + ki = 0` has damping ratio `1 / (2 sqrt(tau ki))`:
+//! 0.63 for the default `ki` of 10 /s, which removes a step in load in about 0.1-0.2 s.
 
 use kinematics::Joints;
 

@@ -141,12 +141,12 @@ pub struct Robot {
     pub base_yaw_rad: f64,
     /// Joint positions at the start, `shoulder_pan_joint` .. `wrist_3_joint`; required.
     pub home_q_rad: [f64; 6],
-    /// Joint position-motor stiffness; default 1e5 N·m/rad. Must be in (0, 1e12]
+    /// Joint position-motor stiffness; default 1e4 N·m/rad. Must be in (0, 1e12]
     /// ([`MAX_JOINT_GAIN`]).
     pub joint_stiffness_nm_rad: f64,
-    /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad`) N·m·s/rad
-    /// (computed from the stiffness actually loaded, overrides included). Must be in
-    /// [0, 1e12] ([`MAX_JOINT_GAIN`]).
+    /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad` · 10 kg·m²)
+    /// N·m·s/rad ([`Robot::default_damping_nms_rad`]; computed from the stiffness actually
+    /// loaded, overrides included). Must be in [0, 1e12] ([`MAX_JOINT_GAIN`]).
     pub joint_damping_nms_rad: f64,
     /// The arm link the gripper's root link is fixed to; default `"tool0"`.
     /// (The tool centre point is [`Gripper::tcp_link`].)
@@ -158,12 +158,29 @@ pub struct Robot {
 }
 
 impl Robot {
-    /// The default stiffness, 1e5 N·m/rad.
-    pub const DEFAULT_JOINT_STIFFNESS_NM_RAD: f64 = 1e5;
+    /// The default stiffness, 1e4 N·m/rad.
+    ///
+    /// Why not stiffer: with 1e5 N·m/rad (and the old damping of 2·sqrt(k)) the pads shook
+    /// a held cube loose (the light wrist links' servo frequency sqrt(k / I) is then several
+    /// hundred hertz for I of about 0.01 kg·m², not far below the 960 Hz substep rate): a 0.8 N grip (1.3x Coulomb's bound for the default cube)
+    /// let the cube slide 11 mm down the pads during a 0.1 m lift, although the same grip
+    /// held it still for 5 s. With 1e4 and the damping below it slides 0.3 mm, and the
+    /// mission's smallest passing grip fell from 1.5 N to 0.65 N (Coulomb: 0.61 N, 0.64 N
+    /// with the lift's 0.5 m/s² acceleration). Placement stays at 0.3 mm: the servo's
+    /// velocity feed-forward and integral term do the tracking, not the stiffness.
+    pub const DEFAULT_JOINT_STIFFNESS_NM_RAD: f64 = 1e4;
 
-    /// The default damping for a stiffness `k`: 2·sqrt(k).
+    /// The inertia for which the default damping is critical, kg·m²: above every UR5 joint's
+    /// reflected inertia (the shoulder with the arm stretched out is about 4 kg·m²), so
+    /// every joint's servo is overdamped, as a velocity-loop drive is.
+    pub const DAMPING_REFERENCE_INERTIA_KG_M2: f64 = 10.0;
+
+    /// The default damping for a stiffness `k`: 2·sqrt(k · 10 kg·m²), critical for
+    /// [`Robot::DAMPING_REFERENCE_INERTIA_KG_M2`] (632 N·m·s/rad for the default 1e4
+    /// N·m/rad). Measured (0.8 N grip, 0.1 m lift): damping 400 to 2000 holds the cube to
+    /// 0.3 mm at k = 1e4; 20 to 200 lets it slide 6 to 13 mm.
     pub fn default_damping_nms_rad(joint_stiffness_nm_rad: f64) -> f64 {
-        2.0 * joint_stiffness_nm_rad.max(0.0).sqrt()
+        2.0 * (joint_stiffness_nm_rad.max(0.0) * Self::DAMPING_REFERENCE_INERTIA_KG_M2).sqrt()
     }
 }
 

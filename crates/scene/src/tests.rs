@@ -116,7 +116,7 @@ fn base_scene_loads_with_documented_defaults() {
     assert_eq!(scene.physics.contact_natural_frequency_hz, 120.0);
     assert_eq!(scene.physics.contact_damping_ratio, 5.0);
     assert_eq!(scene.physics.gravity_m_s2, [0.0, 0.0, -9.81]);
-    assert_eq!(scene.robot.joint_stiffness_nm_rad, 1e5);
+    assert_eq!(scene.robot.joint_stiffness_nm_rad, 1e4);
     assert_eq!(scene.robot.joint_damping_nms_rad, 2.0 * 1e5_f64.sqrt());
     assert_eq!(scene.robot.flange_link, "tool0");
     assert_eq!(scene.gripper.force_n, 20.0);
@@ -193,12 +193,12 @@ fn resolved_scene_round_trips_through_toml() {
 
 #[test]
 fn damping_follows_an_overridden_stiffness_unless_given() {
-    let scene = ok(BASE, &["robot.joint_stiffness_nm_rad=1e4"]);
+    let scene = ok(BASE, &["robot.joint_stiffness_nm_rad=1e3"]);
     assert_eq!(scene.robot.joint_damping_nms_rad, 200.0);
     let scene = ok(
         BASE,
         &[
-            "robot.joint_stiffness_nm_rad=1e4",
+            "robot.joint_stiffness_nm_rad=1e3",
             "robot.joint_damping_nms_rad=50",
         ],
     );

@@ -38,7 +38,7 @@ pub const MAX_CONTACT_FREQUENCY_HZ: f64 = 1e4;
 pub const MAX_CONTACT_DAMPING_RATIO: f64 = 1e3;
 
 /// The largest joint-motor stiffness (N·m/rad) and damping (N·m·s/rad) accepted, 1e12
-/// (the default stiffness is 1e5). Beyond it the motor's `f32` constants lose all meaning.
+/// (the default stiffness is 1e4). Beyond it the motor's `f32` constants lose all meaning.
 pub const MAX_JOINT_GAIN: f64 = 1e12;
 
 /// The longest time budget accepted for a task or a mission, 3600 s of simulated time.

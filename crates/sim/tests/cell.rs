@@ -4,6 +4,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
 
+use control::{JointServo, ServoOptions};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use scene::Scene;
@@ -50,19 +51,45 @@ fn run_for(cell: &mut Cell, seconds: f64) {
 
 #[test]
 fn arm_holds_home_pose_under_gravity_for_10_s() {
-    // Without the controller's gravity compensation: the motors alone hold the links' weight.
+    // Without the controller's gravity compensation: the motors and the servo's integral
+    // term hold the links' weight, as the runner drives them.
     let scene = default_scene(&["robot.gravity_compensation=false".into()]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let home = scene.robot.home_q_rad;
-    run_for(&mut cell, 10.0);
-    let q = cell.arm_q();
-    for i in 0..6 {
-        let err = (q[i] - home[i]).abs();
+    let mut servo = JointServo::new(ServoOptions::default());
+    let steps = (10.0 / cell.dt_s()).round() as usize;
+    let mut worst = [0.0f64; 6];
+    for step in 0..steps {
+        let command = servo.hold(&home, &cell.arm_q(), cell.dt_s());
+        cell.set_arm_targets(&command.q_target, &command.qd_target);
+        cell.step().expect("stable step");
+        // After the first second the integral term has taken up the links' weight.
+        if step as f64 * cell.dt_s() > 1.0 {
+            let q = cell.arm_q();
+            for i in 0..6 {
+                worst[i] = worst[i].max((q[i] - home[i]).abs());
+            }
+        }
+    }
+    for (name, sag) in cell.arm_joint_names().iter().zip(worst) {
         assert!(
-            err < HOLD_TOLERANCE_RAD,
-            "joint {} sagged {:.4} deg",
+            sag < HOLD_TOLERANCE_RAD,
+            "joint {name} sagged {:.4} deg",
+            sag.to_degrees()
+        );
+    }
+    // The motors alone (no integral term) sag by load / stiffness: bounded, not drifting.
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    run_for(&mut cell, 5.0);
+    let q5 = cell.arm_q();
+    run_for(&mut cell, 5.0);
+    let q10 = cell.arm_q();
+    for i in 0..6 {
+        assert!(
+            (q10[i] - q5[i]).abs() < 1e-3 * PI / 180.0,
+            "joint {} still moving: {:.5} deg in 5 s",
             cell.arm_joint_names()[i],
-            err.to_degrees()
+            (q10[i] - q5[i]).abs().to_degrees()
         );
     }
 }
@@ -350,4 +377,65 @@ fn joint_move_arrives_within_0_05_deg() {
         let err = (q[i] - goal[i]).abs().to_degrees();
         assert!(err < 0.05, "joint {i} is {err} deg off after the move");
     }
+}
+
+/// Grips the red cube on the table with `force_n`, lifts it 0.1 m straight up at 0.1 m/s
+/// (0.5 m/s² ramps), holds 1 s, and returns how far the cube moved in the hand, m.
+fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
+    use control::{CartesianMove, JointServo, Plant};
+    let probe = Cell::new(&default_scene(&[])).expect("cell builds");
+    let q = grasp_configuration(&default_scene(&[]), &probe);
+    let scene = default_scene(&[q_override(&q), "gripper.open_width_m=0.06".into()]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let mut servo = JointServo::default();
+    let dt = cell.dt_s();
+    let hold = |cell: &mut Cell, servo: &mut JointServo, seconds: f64| {
+        for _ in 0..(seconds / dt).round() as usize {
+            let command = servo.hold(&q, &Plant::arm_q(cell), dt);
+            Plant::command_arm(cell, &command);
+            Plant::step(cell).expect("stable");
+        }
+    };
+    cell.command_gripper(&GripperCommand {
+        width_m: 0.0,
+        force_n,
+        speed_m_s: 0.05,
+    });
+    hold(&mut cell, &mut servo, 1.0);
+    let in_hand = |cell: &Cell| {
+        cell.world_from_tcp().inverse() * cell.cube_pose("red").expect("the red cube")
+    };
+    let gripped = in_hand(&cell);
+    let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
+    let mut goal = model.base_from_tcp(&q);
+    goal.translation.vector.z += 0.1;
+    let lift = CartesianMove::plan(&model, q, goal, 0.1, 0.5).expect("plans");
+    let steps = ((lift.duration_s() + 1.0) / dt) as usize;
+    for k in 0..steps {
+        let desired = lift.sample(k as f64 * dt + dt);
+        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
+        Plant::command_arm(&mut cell, &command);
+        Plant::step(&mut cell).expect("stable");
+    }
+    (in_hand(&cell).translation.vector - gripped.translation.vector).norm()
+}
+
+/// Friction, not the solver, decides whether a lifted cube stays in the hand. Coulomb's bound
+/// for the default cube is m g / (2 mu) = 0.61 N (0.64 N with the lift's acceleration).
+/// With the old joint gains (1e5 N m/rad, 632 N m s/rad) the 0.8 N grip let the cube slide
+/// 4.1 mm here: the servo shook it loose.
+#[test]
+fn a_grip_above_coulombs_bound_lifts_the_cube_and_one_below_drops_it() {
+    let held = slide_in_the_hand_during_a_lift(0.8);
+    eprintln!(
+        "0.8 N grip: the cube moved {:.3} mm in the hand",
+        held * 1e3
+    );
+    assert!(held < 1e-3, "0.8 N: the cube moved {:.2} mm", held * 1e3);
+    let dropped = slide_in_the_hand_during_a_lift(0.5);
+    assert!(
+        dropped > 0.03,
+        "0.5 N: the cube moved only {:.2} mm",
+        dropped * 1e3
+    );
 }
