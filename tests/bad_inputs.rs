@@ -650,7 +650,18 @@ fn catalogue() -> Vec<Case> {
                 "--set",
                 "robot.home_q_rad=[1.57, -1.57, 3.5, -1.57, -1.57, 0.0]",
             ],
-            &["start pose", "elbow_joint", "3.5", "outside its limits"],
+            &[
+                "start pose",
+                "robot.home_q_rad[2]",
+                "elbow_joint",
+                "3.5",
+                "outside its limits",
+            ],
+        ),
+        set_case(
+            "open-width-beyond-the-stroke",
+            &["--set", "gripper.open_width_m=0.2"],
+            &["start pose", "gripper.open_width_m", "outside its limits"],
         ),
         // --- Command line -----------------------------------------------------------------
         set_case(

@@ -164,6 +164,8 @@ pub struct Cell {
     world_from_base: Isometry3<f64>,
     tool0_from_tcp: Isometry3<f64>,
     warnings: Vec<String>,
+    /// The first command refused since the last step (what, which field).
+    refused: Option<(&'static str, String)>,
 }
 
 fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
@@ -530,6 +532,7 @@ impl Cell {
             world_from_base,
             tool0_from_tcp,
             warnings,
+            refused: None,
         };
         cell.couple_fingers();
         cell.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
@@ -563,27 +566,36 @@ impl Cell {
     /// Puts the arm in `q` and the fingers at `width_m` before the first step (a multibody
     /// is inserted at q = 0; one started outside its limits explodes).
     fn set_start_pose(&mut self, q: &[f64; ARM_DOF], width_m: f64) -> Result<(), SimError> {
-        let driver_q = self.driver_for_width(width_m);
-        let mut targets: Vec<(JointRef, f64, String)> = self
+        // Not clamped to the stroke: a width the fingers cannot reach is the scene's error.
+        let driver_q = self.driver_for_width_unclamped(width_m);
+        let mut targets: Vec<(JointRef, f64, String, String)> = self
             .arm
             .iter()
             .zip(q)
             .zip(&self.arm_names)
-            .map(|((j, q), n)| (*j, *q, n.clone()))
+            .enumerate()
+            .map(|(i, ((j, q), n))| (*j, *q, n.clone(), format!("robot.home_q_rad[{i}]")))
             .collect();
-        targets.push((self.driver, driver_q, "gripper driver".into()));
+        let width_key = "gripper.open_width_m".to_string();
+        targets.push((
+            self.driver,
+            driver_q,
+            "gripper driver".into(),
+            width_key.clone(),
+        ));
         for f in &self.followers {
             targets.push((
                 f.joint,
                 f.multiplier * driver_q + f.offset,
                 "gripper follower".into(),
+                width_key.clone(),
             ));
         }
         let Some((mb, _)) = self.world.multibody_joints.get_mut(self.driver.handle) else {
             return Err(dyn_err("robot", "multibody missing"));
         };
         let mut disp = vec![0.0f32; mb.ndofs()];
-        for (joint, value, name) in &targets {
+        for (joint, value, name, key) in &targets {
             let Some((mb, link_id)) = self.world.multibody_joints.get(joint.handle) else {
                 return Err(dyn_err(name, "joint missing from the multibody"));
             };
@@ -595,6 +607,7 @@ impl Cell {
                 let v = *value as f32;
                 if v < lo - 1e-6 || v > hi + 1e-6 {
                     return Err(SimError::StartOutsideLimits {
+                        key: key.clone(),
                         joint: name.clone(),
                         value: *value,
                         lower: f64::from(lo),
@@ -621,11 +634,15 @@ impl Cell {
     }
 
     fn driver_for_width(&self, width_m: f64) -> f64 {
+        self.driver_for_width_unclamped(width_m)
+            .clamp(self.driver_range_m[0], self.driver_range_m[1])
+    }
+
+    fn driver_for_width_unclamped(&self, width_m: f64) -> f64 {
         // width = q_driver + sum(multiplier * q_driver + offset) for prismatic fingers.
         let gain = 1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>();
         let offset: f64 = self.followers.iter().map(|f| f.offset).sum();
-        let q = (width_m - offset) / gain;
-        q.clamp(self.driver_range_m[0], self.driver_range_m[1])
+        (width_m - offset) / gain
     }
 
     fn joint_coord(&self, joint: &JointRef) -> f64 {
@@ -675,7 +692,20 @@ impl Cell {
 
     /// Sets the arm's position-mode motor targets: torque = k (q_target - q) + c (qd_target -
     /// qd), limited to each joint's URDF effort.
+    ///
+    /// A NaN or infinite value is refused: the targets stay as they were and the next
+    /// [`Cell::step`] returns [`SimError::NonFiniteCommand`] (rapier's motor constraints
+    /// would panic on it).
     pub fn set_arm_targets(&mut self, q_target: &[f64; ARM_DOF], qd_target: &[f64; ARM_DOF]) {
+        let bad = (q_target.iter().position(|x| !x.is_finite()))
+            .map(|i| format!("q_target[{i}]"))
+            .or_else(|| {
+                (qd_target.iter().position(|x| !x.is_finite())).map(|i| format!("qd_target[{i}]"))
+            });
+        if let Some(field) = bad {
+            self.refused.get_or_insert(("arm command", field));
+            return;
+        }
         for i in 0..ARM_DOF {
             let (k, c, max) = (self.arm_stiffness, self.arm_damping, self.arm_effort[i]);
             self.set_motor(self.arm[i], q_target[i], qd_target[i], k, c, max);
@@ -684,7 +714,20 @@ impl Cell {
 
     /// Commands the gripper: the fingers move toward `width_m` at `speed_m_s`, each pushing
     /// with at most `force_n`.
+    ///
+    /// A NaN or infinite value is refused: the command stays as it was and the next
+    /// [`Cell::step`] returns [`SimError::NonFiniteCommand`].
     pub fn command_gripper(&mut self, command: &GripperCommand) {
+        let fields = [
+            ("width_m", command.width_m),
+            ("force_n", command.force_n),
+            ("speed_m_s", command.speed_m_s),
+        ];
+        if let Some((field, _)) = fields.iter().find(|(_, v)| !v.is_finite()) {
+            self.refused
+                .get_or_insert(("gripper command", (*field).to_string()));
+            return;
+        }
         if command.width_m != self.gripper_command.width_m {
             // A new goal: the ramp starts where the fingers are, not where the last ramp
             // ended (after a grasp that is 0, far inside the object).
@@ -742,6 +785,13 @@ impl Cell {
 
     /// Advances the world by one fixed step, then checks that the state is finite and sane.
     pub fn step(&mut self) -> Result<(), SimError> {
+        if let Some((command, field)) = self.refused.take() {
+            return Err(SimError::NonFiniteCommand {
+                step: self.step,
+                command: command.to_string(),
+                field,
+            });
+        }
         let dt = f64::from(self.world.integration_parameters.dt);
         self.apply_gripper_servo(dt);
         self.world.step_with_events(&self.materials, &());

@@ -54,8 +54,12 @@ pub enum SimError {
         message: String,
     },
     /// The scene's start pose puts a joint outside its URDF limits.
-    #[error("start pose: joint {joint} = {value} is outside its limits [{lower}, {upper}]")]
+    #[error(
+        "start pose: {key} puts joint {joint} at {value:.4}, outside its limits [{lower:.4}, {upper:.4}]"
+    )]
     StartOutsideLimits {
+        /// The scene key that sets it: `robot.home_q_rad[i]` or `gripper.open_width_m`.
+        key: String,
         /// The joint.
         joint: String,
         /// The requested value.
@@ -72,6 +76,16 @@ pub enum SimError {
         step: u64,
         /// The body's name.
         body: String,
+    },
+    /// A command with a NaN or infinite value was refused; nothing was stepped.
+    #[error("step {step}: refused the {command}: {field} is not finite")]
+    NonFiniteCommand {
+        /// The step it would have been applied at.
+        step: u64,
+        /// `arm command` or `gripper command`.
+        command: String,
+        /// The offending field, e.g. `width_m` or `q_target[1]`.
+        field: String,
     },
     /// A body moves faster than any body in this cell should.
     #[error("step {step}: {body} moves at {speed_m_s:.1} m/s: the simulation is unstable")]

@@ -57,6 +57,10 @@ impl Plant for Cell {
     fn step(&mut self) -> Result<(), PlantError> {
         Cell::step(self).map_err(|e| match e {
             SimError::NonFinite { step, body } => PlantError::NonFinite { step, body },
+            SimError::NonFiniteCommand { step, command, .. } => PlantError::NonFinite {
+                step,
+                body: command,
+            },
             SimError::Unstable {
                 step,
                 body,

@@ -66,63 +66,71 @@ fn a_body_thrown_faster_than_the_sane_bound_stops_the_run() {
 }
 
 #[test]
-fn a_single_non_finite_command_does_not_panic_the_world() {
-    // Each of these alone: stepping returns a value (never a panic inside rapier's motor
-    // constraints) and the state stays finite. Known gap, for `Cell` to close: a NaN finger
-    // width together with an infinite grip force does panic in rapier (the finger turns NaN
-    // within one step's substeps), so `command_gripper` and `set_arm_targets` should refuse
-    // non-finite values. The runner never sends one: it checks every arm command, and its
-    // gripper commands are the scene's validated numbers.
+fn a_non_finite_command_is_refused_before_rapier_sees_it() {
+    // A NaN finger width together with an infinite grip force used to panic inside rapier
+    // (the finger turned NaN within one step's substeps). Now every non-finite command is
+    // refused: the next step returns an error naming the command and field, the world is
+    // not stepped, and the cell goes on with the previous command.
     type Command = fn(&mut Cell);
-    let commands: [(&str, Command); 5] = [
-        ("NaN joint target", |c| {
+    let commands: [(&str, &str, Command); 6] = [
+        ("NaN joint target", "q_target[1]", |c| {
             let mut q = c.arm_q();
             q[1] = f64::NAN;
             c.set_arm_targets(&q, &[0.0; 6]);
         }),
-        ("infinite joint rate", |c| {
+        ("infinite joint rate", "qd_target[0]", |c| {
             let q = c.arm_q();
             let mut qd = [0.0; 6];
             qd[0] = f64::INFINITY;
             c.set_arm_targets(&q, &qd);
         }),
-        ("NaN finger width", |c| {
+        ("NaN finger width", "width_m", |c| {
             c.command_gripper(&GripperCommand {
                 width_m: f64::NAN,
                 force_n: 20.0,
                 speed_m_s: 0.05,
             })
         }),
-        ("infinite grip force", |c| {
+        ("infinite grip force", "force_n", |c| {
             c.command_gripper(&GripperCommand {
                 width_m: 0.0,
                 force_n: f64::INFINITY,
                 speed_m_s: 0.05,
             })
         }),
-        ("NaN finger speed", |c| {
+        ("NaN finger speed", "speed_m_s", |c| {
             c.command_gripper(&GripperCommand {
                 width_m: 0.0,
                 force_n: 20.0,
                 speed_m_s: f64::NAN,
             })
         }),
+        ("NaN width and infinite force", "width_m", |c| {
+            c.command_gripper(&GripperCommand {
+                width_m: f64::NAN,
+                force_n: f64::INFINITY,
+                speed_m_s: 0.05,
+            })
+        }),
     ];
     let scene = default_scene(&[]);
-    for (what, command) in commands {
+    for (what, field, command) in commands {
         let mut cell = Cell::new(&scene).expect("the cell builds");
+        let before = cell.state_hash();
         command(&mut cell);
-        for _ in 0..200 {
-            match cell.step() {
-                Ok(()) => assert!(
-                    cell.arm_q().iter().all(|x| x.is_finite())
-                        && cell.gripper_width_m().is_finite(),
-                    "{what}: a non-finite state passed the check"
-                ),
-                Err(SimError::NonFinite { .. } | SimError::Unstable { .. }) => break,
-                Err(other) => panic!("{what}: unexpected error {other}"),
+        match cell.step() {
+            Err(e @ SimError::NonFiniteCommand { .. }) => {
+                let text = e.to_string();
+                assert!(text.contains(field), "{what}: {text}");
             }
+            other => panic!("{what}: expected the command refused, got {other:?}"),
         }
+        assert_eq!(cell.steps(), 0, "{what}: the world stepped");
+        assert_eq!(cell.state_hash(), before, "{what}: the state changed");
+        for _ in 0..50 {
+            cell.step().unwrap_or_else(|e| panic!("{what}: then {e}"));
+        }
+        assert!(cell.arm_q().iter().all(|x| x.is_finite()) && cell.gripper_width_m().is_finite());
     }
 }
 
