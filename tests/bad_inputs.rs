@@ -338,6 +338,11 @@ fn catalogue() -> Vec<Case> {
             &["{scene}:", "gripper.force_n", "finite"],
         ),
         set_case(
+            "grip-force-past-what-the-contacts-model",
+            &["--set", "gripper.force_n=150"],
+            &["{scene}:", "gripper.force_n", "at most 100"],
+        ),
+        set_case(
             "infinite-gravity",
             &["--set", "physics.gravity_m_s2=[0.0, 0.0, -inf]"],
             &["{scene}:", "physics.gravity_m_s2[2]", "finite"],

@@ -151,13 +151,14 @@ fn log_range(start: f64, stop: f64, count: f64) -> Result<Vec<String>, String> {
     }
     // A whole number in 2..=MAX_VALUES here.
     let count = count as usize;
-    let ratio = (stop / start).ln();
+    // In log space: stop / start overflows for ranges like 1e-300..1e300.
+    let (lo, hi) = (start.ln(), stop.ln());
     Ok((0..count)
         .map(|i| {
             if i + 1 == count {
                 format_number(stop)
             } else {
-                format_number(start * (ratio * i as f64 / (count - 1) as f64).exp())
+                format_number((lo + (hi - lo) * i as f64 / (count - 1) as f64).exp())
             }
         })
         .collect())
@@ -211,14 +212,24 @@ fn split_list(text: &str) -> Result<Vec<String>, String> {
 /// `x` rounded to 12 significant digits, as TOML and `--set` take it (`0.3`, `1`, `-2.5`,
 /// `0.0001`): no exponent, no trailing zeros.
 pub fn format_number(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf" } else { "-inf" }.into();
     }
     let rounded = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x)
         .parse::<f64>()
         .unwrap_or(x);
     let rounded = if rounded == 0.0 { 0.0 } else { rounded };
-    format!("{rounded}")
+    // Very large or small magnitudes in exponent form: Display writes 1e300 as 301 digits,
+    // which TOML reads as an integer and refuses as too large.
+    let magnitude = rounded.abs();
+    if magnitude != 0.0 && !(1e-6..1e15).contains(&magnitude) {
+        format!("{rounded:e}")
+    } else {
+        format!("{rounded}")
+    }
 }
 
 /// The grid of a sweep: every combination of its parameters' values. Point `i` takes the
@@ -414,6 +425,10 @@ mod tests {
         assert!(parse_values("log:1:10:1").is_err());
         assert!(parse_values("log:1:10:2.5").is_err());
         assert!(parse_values("log:1:10").is_err());
+        assert_eq!(
+            parse_values("log:1e-300:1e300:3").expect("a wide log range"),
+            ["1e-300", "1", "1e300"]
+        );
     }
 
     #[test]
@@ -424,6 +439,20 @@ mod tests {
         assert_eq!(format_number(1e-4), "0.0001");
         assert_eq!(format_number(1.0 / 3.0), "0.333333333333");
         assert_eq!(format_number(2.0 / 3.0 * 1e6), "666666.666667");
+    }
+
+    #[test]
+    fn every_number_is_written_as_toml_reads_it() {
+        assert_eq!(format_number(1e300), "1e300");
+        assert_eq!(format_number(1e19), "1e19");
+        assert_eq!(format_number(-2.5e-300), "-2.5e-300");
+        assert_eq!(format_number(f64::NAN), "nan");
+        assert_eq!(format_number(f64::NEG_INFINITY), "-inf");
+        for x in [1e300, 1e19, 1e15, 1e-7, 123.456, f64::INFINITY] {
+            let text = format!("v = {}", format_number(x));
+            let back: toml::Table = text.parse().unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(back["v"].as_float(), Some(x), "{text}");
+        }
     }
 
     #[test]

@@ -63,7 +63,7 @@ pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
-    MAX_JOINT_GAIN, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
+    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
 
 /// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
@@ -208,7 +208,8 @@ impl Default for Robot {
 pub struct Gripper {
     /// The gripper's URDF; required, resolved like [`Robot::urdf`].
     pub urdf: PathBuf,
-    /// Grip force limit; default 20 N (the RG2's nominal maximum is 40 N). Must be positive.
+    /// Grip force limit; default 20 N (the RG2's nominal maximum is 40 N). Must be in
+    /// (0, 100] N ([`MAX_GRIP_FORCE_N`]).
     pub force_n: f64,
     /// Finger closing speed; default 0.05 m/s. Must be positive.
     pub speed_m_s: f64,

@@ -41,6 +41,13 @@ pub const MAX_CONTACT_DAMPING_RATIO: f64 = 1e3;
 /// (the default stiffness is 1e4). Beyond it the motor's `f32` constants lose all meaning.
 pub const MAX_JOINT_GAIN: f64 = 1e12;
 
+/// The largest grip force accepted, 100 N. The RG2 is rated 3-40 N (robot-facts §4);
+/// sweeps may go past the rating, but not to where the model stops meaning anything: the
+/// pads' contacts are soft (`physics.contact_natural_frequency_hz`), and at the default
+/// 120 Hz a 150 N grip pushed the pads through the cube in every run (a `missed_grasp`),
+/// while 120 N still placed within 1.1 mm. 1e19 N reported a `slip`.
+pub const MAX_GRIP_FORCE_N: f64 = 100.0;
+
 /// The longest time budget accepted for a task or a mission, 3600 s of simulated time.
 /// The mission budget is what bounds every run (a settle or a move of any length ends in a
 /// `timeout` failure), so it must itself be bounded.
@@ -167,7 +174,12 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
     );
 
     let g = &scene.gripper;
-    rule(out, "gripper.force_n".into(), g.force_n, Positive);
+    rule(
+        out,
+        "gripper.force_n".into(),
+        g.force_n,
+        PositiveAtMost(MAX_GRIP_FORCE_N),
+    );
     rule(out, "gripper.speed_m_s".into(), g.speed_m_s, Positive);
     rule(
         out,
