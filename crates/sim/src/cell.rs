@@ -42,6 +42,18 @@ impl Default for ServoGains {
 /// Fastest any body may move before the state counts as unstable, m/s.
 pub const MAX_SANE_SPEED_M_S: f64 = 20.0;
 
+/// How close to a URDF limit an arm joint's limit constraint is armed, rad. Farther away the
+/// constraint cannot act (rapier bounds its impulse to zero until the joint is past the limit)
+/// but still costs a mass-matrix solve per substep; a joint at its URDF velocity (pi rad/s)
+/// moves 0.013 rad per 1/240 s step, so the constraint is always armed before it can engage.
+const LIMIT_ARMING_MARGIN_RAD: f32 = 0.1;
+
+/// Contact prediction distance, m (rapier's default: 0.02).
+const PREDICTION_DISTANCE_M: f32 = 0.01;
+
+/// The collision group of every robot collider (links and pads).
+const ROBOT_GROUP: Group = Group::GROUP_1;
+
 /// Friction between robot links (other than the pads) and anything else.
 pub const ROBOT_FRICTION: f64 = 0.5;
 
@@ -145,6 +157,8 @@ pub struct Cell {
     arm: [JointRef; ARM_DOF],
     arm_names: [String; ARM_DOF],
     arm_effort: [f64; ARM_DOF],
+    /// The arm joints' limits (rad), armed in rapier only near them (`arm_limits_near`).
+    arm_limits: [Option<[f32; 2]>; ARM_DOF],
     arm_stiffness: f64,
     arm_damping: f64,
     driver: JointRef,
@@ -272,6 +286,10 @@ impl Cell {
         // model a cube held at 1.5 N (2.4x Coulomb's bound) crept 4.7 mm down the pads during
         // a 3 s carry; with Coulomb it holds. The step costs about the same.
         params.friction_model = FrictionModel::Coulomb;
+        // Speculative contacts within 1 cm instead of rapier's 2 cm: the open pads (1.5 cm from
+        // a cube's sides) and a pad over a table no longer make multibody contact constraints
+        // that carry no impulse. 1 cm still covers 2.4 m/s of approach per 1/240 s step.
+        params.normalized_prediction_distance = PREDICTION_DISTANCE_M;
 
         let materials = Materials {
             pad_friction: scene.gripper.pad_friction,
@@ -353,9 +371,17 @@ impl Cell {
         let world_from_root = world_from_base_link * root_from_base_link.inverse();
         let options = UrdfLoaderOptions {
             make_roots_fixed: true,
+            // Robot colliders never touch each other (self-contacts are disabled below):
+            // collision groups keep those pairs out of the broad phase altogether instead of
+            // letting the narrow phase create and filter them every step.
             collider_blueprint: ColliderBuilder::default()
                 .density(0.0)
                 .friction(ROBOT_FRICTION as f32)
+                .collision_groups(InteractionGroups::new(
+                    ROBOT_GROUP,
+                    Group::ALL.difference(ROBOT_GROUP),
+                    InteractionTestMode::And,
+                ))
                 .user_data(Materials::tag(Material::Robot)),
             // Gravity compensation of the robot's own links (what a UR controller does) is
             // modelled exactly: no gravity on robot links. Held cubes keep their weight. With
@@ -510,6 +536,7 @@ impl Cell {
             arm: arm_joints,
             arm_names,
             arm_effort,
+            arm_limits: [None; ARM_DOF],
             arm_stiffness: scene.robot.joint_stiffness_nm_rad,
             arm_damping: scene.robot.joint_damping_nms_rad,
             driver,
@@ -536,6 +563,13 @@ impl Cell {
         };
         cell.couple_fingers();
         cell.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
+        cell.arm_limits = std::array::from_fn(|i| {
+            let j = cell.arm[i];
+            let (mb, link) = cell.world.multibody_joints.get(j.handle)?;
+            let l = mb.link(link)?.joint.data.limits(j.axis)?;
+            Some([l.min, l.max])
+        });
+        cell.arm_limits_near();
         Ok(cell)
     }
 
@@ -783,6 +817,25 @@ impl Cell {
         }
     }
 
+    /// Arms each arm joint's limit constraint only within `LIMIT_ARMING_MARGIN_RAD` of a limit.
+    fn arm_limits_near(&mut self) {
+        for (joint, limits) in self.arm.iter().zip(self.arm_limits) {
+            let Some([lo, hi]) = limits else { continue };
+            if let Some((mb, link_id)) = self.world.multibody_joints.get_mut(joint.handle)
+                && let Some(link) = mb.link_mut(link_id)
+            {
+                let q = link.joint.coords()[joint.coord];
+                let near = q < lo + LIMIT_ARMING_MARGIN_RAD || q > hi - LIMIT_ARMING_MARGIN_RAD;
+                let data = &mut link.joint.data;
+                if near {
+                    data.limit_axes.insert(joint.axis.into());
+                } else {
+                    data.limit_axes.remove(joint.axis.into());
+                }
+            }
+        }
+    }
+
     /// Advances the world by one fixed step, then checks that the state is finite and sane.
     pub fn step(&mut self) -> Result<(), SimError> {
         if let Some((command, field)) = self.refused.take() {
@@ -794,6 +847,7 @@ impl Cell {
         }
         let dt = f64::from(self.world.integration_parameters.dt);
         self.apply_gripper_servo(dt);
+        self.arm_limits_near();
         self.world.step_with_events(&self.materials, &());
         self.step += 1;
         self.check_state()

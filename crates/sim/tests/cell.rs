@@ -439,3 +439,31 @@ fn a_grip_above_coulombs_bound_lifts_the_cube_and_one_below_drops_it() {
         dropped * 1e3
     );
 }
+
+/// A joint driven past its URDF limit stops at the limit. (Limits are armed in rapier only
+/// near them, to save the solver their rows; this checks the arming keeps up.)
+#[test]
+fn a_joint_driven_past_its_limit_stops_at_it() {
+    let scene = default_scene(&[]);
+    let mut cell = Cell::new(&scene).expect("cell builds");
+    let mut q = cell.arm_q();
+    let elbow = 2;
+    let limit = PI;
+    q[elbow] = limit + 0.3;
+    let mut peak = f64::MIN;
+    for _ in 0..(6.0 / cell.dt_s()) as usize {
+        cell.set_arm_targets(&q, &[0.0; 6]);
+        cell.step().expect("stable step");
+        peak = peak.max(cell.arm_q()[elbow]);
+    }
+    eprintln!("elbow peak {peak:.4} rad, limit {limit:.4} rad");
+    assert!(
+        peak > limit - 0.01,
+        "the elbow never reached its limit: {peak}"
+    );
+    assert!(
+        peak < limit + 0.01,
+        "the elbow went {:.4} rad past its limit",
+        peak - limit
+    );
+}
