@@ -104,6 +104,12 @@ pub fn run_scene_observed(
     let mut state_hash = 0u64;
     let mut warnings = Vec::new();
     for mission in &scene.missions {
+        // The runner's check names why the scene changed (a perturbed start with no valid
+        // draw), which Cell::new's own validation could not.
+        runner::check_scene(&scene).map_err(|source| RunError::Mission {
+            mission: mission.name.clone(),
+            source,
+        })?;
         let cell = Cell::new(&scene)?;
         if warnings.is_empty() {
             warnings = cell.warnings().to_vec();

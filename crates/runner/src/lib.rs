@@ -99,17 +99,9 @@ struct Held {
     tcp_from_cube: Isometry3<f64>,
 }
 
-/// Executes one mission on `plant`, which must be freshly built from `scene`.
-///
-/// The scene is validated first ([`Scene::validate`]): one changed after loading and no
-/// longer valid is an error, not a run.
-pub fn run_mission<P: Plant>(
-    plant: &mut P,
-    scene: &Scene,
-    mission: &Mission,
-    model: &UrModel,
-    options: &RunOptions,
-) -> Result<MissionReport, RunError> {
+/// Validates a scene changed after loading (a [`perturbed`] start, a sweep's variant) before
+/// a plant is built from it: [`RunError::InvalidScene`] says why it changed.
+pub fn check_scene(scene: &Scene) -> Result<(), RunError> {
     scene.validate().map_err(|e| {
         let p = &scene.perturb;
         let why = if p.position_m != 0.0 || p.yaw_rad != 0.0 {
@@ -125,7 +117,21 @@ pub fn run_mission<P: Plant>(
             why,
             problems: e.lines(),
         }
-    })?;
+    })
+}
+
+/// Executes one mission on `plant`, which must be freshly built from `scene`.
+///
+/// The scene is validated first ([`Scene::validate`]): one changed after loading and no
+/// longer valid is an error, not a run.
+pub fn run_mission<P: Plant>(
+    plant: &mut P,
+    scene: &Scene,
+    mission: &Mission,
+    model: &UrModel,
+    options: &RunOptions,
+) -> Result<MissionReport, RunError> {
+    check_scene(scene)?;
     for name in scene.cubes.keys() {
         if plant.cube_pose(name).is_none() {
             return Err(RunError::UnknownCube(name.clone()));

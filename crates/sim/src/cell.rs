@@ -192,12 +192,29 @@ fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
 impl Cell {
     /// Builds the cell: floor, tables, cubes, and the arm with the gripper on `tool0`, put in
     /// the scene's home pose before the first step.
+    ///
+    /// The scene is validated first ([`Scene::validate`]): a scene built or edited in code is
+    /// held to the same bounds as a scene file, so its numbers cannot reach rapier out of
+    /// range ([`SimError::Scene`]).
     pub fn new(scene: &Scene) -> Result<Self, SimError> {
         Self::with_search_path(scene, &[])
     }
 
     /// Like [`Cell::new`], with extra folders to resolve `package://` mesh paths.
     pub fn with_search_path(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
+        scene.validate()?;
+        Self::build(scene, search_path)
+    }
+
+    /// Like [`Cell::new`] but without validating the scene: for tests of the guards that
+    /// stop a run when the state turns non-finite or absurdly fast, which validation would
+    /// otherwise keep out of reach. A scene outside validation's bounds may make rapier
+    /// panic; use [`Cell::new`].
+    pub fn new_unchecked(scene: &Scene) -> Result<Self, SimError> {
+        Self::build(scene, &[])
+    }
+
+    fn build(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
         let mut arm = Description::load(&scene.robot.urdf, search_path)?;
         let gripper = Description::load(&scene.gripper.urdf, search_path)?;
         if !arm.has_link(TOOL0_LINK) {

@@ -30,7 +30,11 @@ fn a_non_finite_state_stops_at_its_step_naming_the_body() {
     let mut scene = default_scene(&[]);
     scene.cubes.get_mut("red").expect("red").position_m[0] = 1e39;
     assert!(scene.validate().is_err(), "validation refuses the scene");
-    let mut cell = Cell::new(&scene).expect("the cell builds");
+    assert!(
+        matches!(Cell::new(&scene), Err(SimError::Scene(_))),
+        "Cell::new validates"
+    );
+    let mut cell = Cell::new_unchecked(&scene).expect("the cell builds");
     match run_until_error(&mut cell, 10) {
         Some(SimError::NonFinite { step, body }) => {
             assert_eq!(step, 1);
