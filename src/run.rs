@@ -103,13 +103,15 @@ pub fn run_scene_observed(
     let mut sim_time_s = 0.0;
     let mut state_hash = 0u64;
     let mut warnings = Vec::new();
-    for mission in &scene.missions {
-        // The runner's check names why the scene changed (a perturbed start with no valid
-        // draw), which Cell::new's own validation could not.
+    // Once for every mission (they share the scene): the runner's check names why the scene
+    // changed (a perturbed start with no valid draw), which Cell::new's own could not.
+    if let Some(first) = scene.missions.first() {
         runner::check_scene(&scene).map_err(|source| RunError::Mission {
-            mission: mission.name.clone(),
+            mission: first.name.clone(),
             source,
         })?;
+    }
+    for mission in &scene.missions {
         let cell = Cell::new(&scene)?;
         if warnings.is_empty() {
             warnings = cell.warnings().to_vec();
