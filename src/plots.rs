@@ -404,14 +404,7 @@ impl Plot {
                             });
                         }
                     }
-                    chart
-                        .configure_series_labels()
-                        .position(SeriesLabelPosition::UpperRight)
-                        .label_font((FONT, 13))
-                        .background_style(WHITE.mix(0.8))
-                        .border_style(BLACK.mix(0.3))
-                        .draw()
-                        .map_err(err)?;
+                    draw_legend(&mut chart)?;
                 }
             }
             Plot::Gripper => {
@@ -469,14 +462,7 @@ impl Plot {
                             PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
                         });
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .label_font((FONT, 13))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK.mix(0.3))
-                    .draw()
-                    .map_err(err)?;
+                draw_legend(&mut chart)?;
             }
             Plot::CubeHeights => {
                 let (title, body) = area.split_vertically(40);
@@ -521,6 +507,18 @@ impl Plot {
 }
 
 /// A chart of something over the run's time, with the task, mission and failure marks.
+/// The legend of a chart's labelled series, top right.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(err)
+}
+
 fn time_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     caption: &str,
