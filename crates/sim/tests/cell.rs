@@ -4,7 +4,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
 
-use control::{JointServo, ServoOptions};
+use control::{JointServo, Plant, ServoOptions, Trajectory};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use scene::Scene;
@@ -46,6 +46,27 @@ fn run_for(cell: &mut Cell, seconds: f64) {
     let steps = (seconds / cell.dt_s()).round() as usize;
     for _ in 0..steps {
         cell.step().expect("stable step");
+    }
+}
+
+/// Drives `trajectory` through the integral servo for its duration plus `extra_s`, calling
+/// `each(cell, t)` after every step, `t` being the time the step's sample was for.
+fn follow(
+    cell: &mut Cell,
+    servo: &mut JointServo,
+    trajectory: &dyn Trajectory,
+    extra_s: f64,
+    mut each: impl FnMut(&Cell, f64),
+) {
+    let dt = cell.dt_s();
+    let steps = ((trajectory.duration_s() + extra_s) / dt) as usize;
+    for k in 0..steps {
+        let t = k as f64 * dt + dt;
+        let desired = trajectory.sample(t);
+        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(cell), dt);
+        Plant::command_arm(cell, &command);
+        Plant::step(cell).expect("stable");
+        each(cell, t);
     }
 }
 
@@ -317,7 +338,7 @@ fn same_scene_gives_the_same_state_hash() {
 /// velocity feed-forward: the simulated TCP stays within 1 mm of the planned line.
 #[test]
 fn tcp_tracks_a_straight_line_within_1_mm() {
-    use control::{CartesianMove, JointServo, Plant};
+    use control::CartesianMove;
     let scene = default_scene(&[]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
@@ -330,19 +351,12 @@ fn tcp_tracks_a_straight_line_within_1_mm() {
     base_from_goal.translation.vector += shift;
     let line = CartesianMove::plan(&model, q0, base_from_goal, 0.1, 0.5).expect("plans");
     let mut servo = JointServo::default();
-    let dt = cell.dt_s();
-    let steps = ((line.duration_s() + 0.5) / dt) as usize;
     let mut worst = 0.0f64;
-    for k in 0..steps {
-        let t = k as f64 * dt;
-        let desired = line.sample(t + dt);
-        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
-        Plant::command_arm(&mut cell, &command);
-        Plant::step(&mut cell).expect("stable");
-        let planned = world_from_base * line.base_from_tcp_at(t + dt);
+    follow(&mut cell, &mut servo, &line, 0.5, |cell, t| {
+        let planned = world_from_base * line.base_from_tcp_at(t);
         let err = (cell.world_from_tcp().translation.vector - planned.translation.vector).norm();
         worst = worst.max(err);
-    }
+    });
     eprintln!("worst TCP error along the line: {:.3} mm", worst * 1e3);
     assert!(worst < 1e-3, "worst TCP error {worst} m");
 }
@@ -350,7 +364,7 @@ fn tcp_tracks_a_straight_line_within_1_mm() {
 /// A synchronised joint move in the simulated cell arrives within 0.05 deg per joint.
 #[test]
 fn joint_move_arrives_within_0_05_deg() {
-    use control::{JointMove, JointServo, JointSpeedLimits, Plant};
+    use control::{JointMove, JointSpeedLimits};
     let scene = default_scene(&[]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let q0 = Plant::arm_q(&cell);
@@ -364,14 +378,7 @@ fn joint_move_arrives_within_0_05_deg() {
     ];
     let motion = JointMove::new(q0, goal, 0.5, 1.0, &JointSpeedLimits::default()).expect("plans");
     let mut servo = JointServo::default();
-    let dt = cell.dt_s();
-    let steps = ((motion.duration_s() + 0.25) / dt) as usize;
-    for k in 0..steps {
-        let desired = motion.sample(k as f64 * dt + dt);
-        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
-        Plant::command_arm(&mut cell, &command);
-        Plant::step(&mut cell).expect("stable");
-    }
+    follow(&mut cell, &mut servo, &motion, 0.25, |_, _| {});
     let q = Plant::arm_q(&cell);
     for i in 0..6 {
         let err = (q[i] - goal[i]).abs().to_degrees();
@@ -382,9 +389,10 @@ fn joint_move_arrives_within_0_05_deg() {
 /// Grips the red cube on the table with `force_n`, lifts it 0.1 m straight up at 0.1 m/s
 /// (0.5 m/s² ramps), holds 1 s, and returns how far the cube moved in the hand, m.
 fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
-    use control::{CartesianMove, JointServo, Plant};
-    let probe = Cell::new(&default_scene(&[])).expect("cell builds");
-    let q = grasp_configuration(&default_scene(&[]), &probe);
+    use control::CartesianMove;
+    let base = default_scene(&[]);
+    let probe = Cell::new(&base).expect("cell builds");
+    let q = grasp_configuration(&base, &probe);
     let scene = default_scene(&[q_override(&q), "gripper.open_width_m=0.06".into()]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let mut servo = JointServo::default();
@@ -410,13 +418,7 @@ fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
     let mut goal = model.base_from_tcp(&q);
     goal.translation.vector.z += 0.1;
     let lift = CartesianMove::plan(&model, q, goal, 0.1, 0.5).expect("plans");
-    let steps = ((lift.duration_s() + 1.0) / dt) as usize;
-    for k in 0..steps {
-        let desired = lift.sample(k as f64 * dt + dt);
-        let command = servo.step(&desired.q, &desired.qd, &Plant::arm_q(&cell), dt);
-        Plant::command_arm(&mut cell, &command);
-        Plant::step(&mut cell).expect("stable");
-    }
+    follow(&mut cell, &mut servo, &lift, 1.0, |_, _| {});
     (in_hand(&cell).translation.vector - gripped.translation.vector).norm()
 }
 
