@@ -34,6 +34,20 @@ pub enum PlantError {
     Other(String),
 }
 
+/// What one finger's pad does to the cubes it touches, summed over its contact points: the
+/// force the solver applied in the last step (its impulses over dt).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PadContact {
+    /// The finger's link name (`rg2_left_finger`).
+    pub finger: String,
+    /// Normal (squeezing) force, N.
+    pub normal_n: f64,
+    /// Magnitude of the friction force in the contact plane, N.
+    pub friction_n: f64,
+    /// The cubes it touches.
+    pub cubes: Vec<String>,
+}
+
 /// What the controller can see and do: a fixed-step plant with a UR arm in position-motor
 /// mode, a force-limited two-finger gripper and cubes it can observe.
 ///
@@ -60,6 +74,11 @@ pub trait Plant {
     /// it is at rest; `None` if the plant cannot tell (the default).
     fn cube_speed(&self, _name: &str) -> Option<(f64, f64)> {
         None
+    }
+    /// Each finger pad's contact forces on cubes in the last step, one entry per finger (empty
+    /// by default: a plant that cannot tell).
+    fn pad_contacts(&self) -> Vec<PadContact> {
+        Vec::new()
     }
     /// Robot parts touching a table or the floor now, one sentence each (empty by default).
     fn robot_table_contacts(&self) -> Vec<String> {

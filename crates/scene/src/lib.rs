@@ -63,7 +63,8 @@ pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
-    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
+    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TIMEOUT_S, MIN_DT_S,
+    OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
 
 /// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
@@ -115,6 +116,23 @@ pub struct Physics {
     /// Gravity in the world frame; default [0, 0, -9.81] m/s². Each component must be within
     /// ±1000 m/s² ([`MAX_GRAVITY_M_S2`]).
     pub gravity_m_s2: [f64; 3],
+    /// Projected Gauss-Seidel sweeps per solver substep (rapier's
+    /// `num_internal_pgs_iterations`); default 1. Must be in 1..=100.
+    pub internal_pgs_iterations: usize,
+    /// Whether friction is also solved in the biased pass of each substep (rapier's
+    /// `friction_in_bias_pass`); default true (rapier's default is false).
+    ///
+    /// Why: rapier integrates positions with the velocities of the biased pass and then
+    /// removes the bias in a second pass. Without friction in the first pass, what a held
+    /// cube needs from friction beyond the last step's warm start (its weight as the lift
+    /// accelerates, the swing's inertia) is missing from the velocities that move it, so it
+    /// creeps down the pads: 1 kg cubes slipped out of a 20 N grasp (friction could hold
+    /// 32 N), and no grip up to 100 N carried them. With friction in both passes the
+    /// smallest grip that carries them is within 10 % of Coulomb's bound (README, Physics).
+    pub friction_in_bias_pass: bool,
+    /// Distance within which speculative contacts are made; default 0.01 m (rapier's 0.02 m
+    /// made empty contact rows for the open pads). Must be in (0, 0.1] m.
+    pub prediction_distance_m: f64,
 }
 
 impl Default for Physics {
@@ -125,6 +143,9 @@ impl Default for Physics {
             contact_natural_frequency_hz: 120.0,
             contact_damping_ratio: 5.0,
             gravity_m_s2: [0.0, 0.0, -9.81],
+            internal_pgs_iterations: 1,
+            friction_in_bias_pass: true,
+            prediction_distance_m: 0.01,
         }
     }
 }

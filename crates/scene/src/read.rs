@@ -18,6 +18,8 @@ use crate::{
 
 /// The largest `physics.solver_iterations` accepted.
 pub(crate) const MAX_SOLVER_ITERATIONS: i64 = 1000;
+/// The largest `physics.internal_pgs_iterations` accepted.
+pub(crate) const MAX_PGS_ITERATIONS: i64 = 100;
 
 /// A scene read from TOML, and which of its parts could not be read.
 pub(crate) struct Parsed {
@@ -147,9 +149,25 @@ fn physics(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Physics {
             d.solver_iterations
         }
     };
+    let internal_pgs_iterations = match f.opt::<i64>("internal_pgs_iterations", out) {
+        None => d.internal_pgs_iterations,
+        Some(n) if (1..=MAX_PGS_ITERATIONS).contains(&n) => {
+            usize::try_from(n).unwrap_or(d.internal_pgs_iterations)
+        }
+        Some(n) => {
+            out.push(Problem::new(
+                f.key_path("internal_pgs_iterations"),
+                format!("must be between 1 and {MAX_PGS_ITERATIONS}, got {n}"),
+            ));
+            d.internal_pgs_iterations
+        }
+    };
     let physics = Physics {
         dt_s: f.or("dt_s", d.dt_s, out),
         solver_iterations,
+        internal_pgs_iterations,
+        friction_in_bias_pass: f.or("friction_in_bias_pass", d.friction_in_bias_pass, out),
+        prediction_distance_m: f.or("prediction_distance_m", d.prediction_distance_m, out),
         contact_natural_frequency_hz: f.or(
             "contact_natural_frequency_hz",
             d.contact_natural_frequency_hz,

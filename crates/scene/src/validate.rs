@@ -37,6 +37,10 @@ pub const MAX_CONTACT_FREQUENCY_HZ: f64 = 1e4;
 /// 1e30 made rapier's contact constants non-finite and panicked inside its solver.
 pub const MAX_CONTACT_DAMPING_RATIO: f64 = 1e3;
 
+/// The largest contact prediction distance accepted, 0.1 m: farther, every body near another
+/// makes contact rows that carry nothing.
+pub const MAX_PREDICTION_DISTANCE_M: f64 = 0.1;
+
 /// The largest joint-motor stiffness (N·m/rad) and damping (N·m·s/rad) accepted, 1e12
 /// (the default stiffness is 1e4). Beyond it the motor's `f32` constants lose all meaning.
 pub const MAX_JOINT_GAIN: f64 = 1e12;
@@ -155,6 +159,13 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
         "physics.contact_damping_ratio".into(),
         z,
         PositiveAtMost(MAX_CONTACT_DAMPING_RATIO),
+    );
+
+    rule(
+        out,
+        "physics.prediction_distance_m".into(),
+        p.prediction_distance_m,
+        PositiveAtMost(MAX_PREDICTION_DISTANCE_M),
     );
 
     let r = &scene.robot;

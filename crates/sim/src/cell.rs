@@ -48,9 +48,6 @@ pub const MAX_SANE_SPEED_M_S: f64 = 20.0;
 /// moves 0.013 rad per 1/240 s step, so the constraint is always armed before it can engage.
 const LIMIT_ARMING_MARGIN_RAD: f32 = 0.1;
 
-/// Contact prediction distance, m (rapier's default: 0.02).
-const PREDICTION_DISTANCE_M: f32 = 0.01;
-
 /// The collision group of every robot collider (links and pads).
 const ROBOT_GROUP: Group = Group::GROUP_1;
 
@@ -140,6 +137,13 @@ struct Follower {
     offset: f64,
 }
 
+/// A finger link and its colliders (pad and finger bar).
+#[derive(Clone, Debug)]
+struct Finger {
+    link: String,
+    colliders: Vec<ColliderHandle>,
+}
+
 /// A dynamic cube.
 #[derive(Clone, Debug)]
 struct CubeBody {
@@ -169,6 +173,8 @@ pub struct Cell {
     driver_target_m: f64,
     gains: ServoGains,
     pad_colliders: Vec<ColliderHandle>,
+    /// The finger links with their colliders, in URDF order (left, right for the RG2).
+    fingers: Vec<Finger>,
     robot_colliders: Vec<ColliderHandle>,
     table_colliders: Vec<(String, ColliderHandle)>,
     cubes: Vec<CubeBody>,
@@ -306,7 +312,9 @@ impl Cell {
         // Speculative contacts within 1 cm instead of rapier's 2 cm: the open pads (1.5 cm from
         // a cube's sides) and a pad over a table no longer make multibody contact constraints
         // that carry no impulse. 1 cm still covers 2.4 m/s of approach per 1/240 s step.
-        params.normalized_prediction_distance = PREDICTION_DISTANCE_M;
+        params.normalized_prediction_distance = physics.prediction_distance_m as f32;
+        params.num_internal_pgs_iterations = physics.internal_pgs_iterations;
+        params.friction_in_bias_pass = physics.friction_in_bias_pass;
 
         let materials = Materials {
             pad_friction: scene.gripper.pad_friction,
@@ -459,9 +467,16 @@ impl Cell {
         let mut link_body: BTreeMap<String, RigidBodyHandle> = BTreeMap::new();
         let mut robot_colliders = Vec::new();
         let mut pad_colliders = Vec::new();
+        let mut fingers = Vec::new();
         for (name, link) in link_names.iter().zip(&handles.links) {
             link_body.insert(name.clone(), link.body);
             body_names.insert(link.body, format!("link {name}"));
+            if finger_links.contains(name) {
+                fingers.push(Finger {
+                    link: name.clone(),
+                    colliders: link.colliders.iter().map(|c| c.handle).collect(),
+                });
+            }
             for c in &link.colliders {
                 if finger_links.contains(name) {
                     if let Some(collider) = world.colliders.get_mut(c.handle) {
@@ -567,6 +582,7 @@ impl Cell {
             driver_target_m: 0.0,
             gains: ServoGains::default(),
             pad_colliders,
+            fingers,
             robot_colliders,
             table_colliders,
             cubes,
@@ -580,6 +596,7 @@ impl Cell {
         };
         cell.couple_fingers();
         cell.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
+        cell.free_followers();
         cell.arm_limits = std::array::from_fn(|i| {
             let j = cell.arm[i];
             let (mb, link) = cell.world.multibody_joints.get(j.handle)?;
@@ -691,7 +708,7 @@ impl Cell {
 
     fn driver_for_width_unclamped(&self, width_m: f64) -> f64 {
         // width = q_driver + sum(multiplier * q_driver + offset) for prismatic fingers.
-        let gain = 1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>();
+        let gain = self.width_gain();
         let offset: f64 = self.followers.iter().map(|f| f.offset).sum();
         (width_m - offset) / gain
     }
@@ -812,25 +829,57 @@ impl Cell {
                 .sum::<f64>()
     }
 
-    /// Moves the rate-limited finger target one step and writes the finger motors.
+    /// The width gained per unit of driver travel: 1 + the followers' `<mimic>` multipliers
+    /// (2 for two mirrored prismatic fingers).
+    fn width_gain(&self) -> f64 {
+        1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>()
+    }
+
+    /// Moves the rate-limited finger target one step and writes the gripper's one motor.
+    ///
+    /// The gripper has one actuator, on the driven joint, as the RG2 has one motor driving
+    /// both fingers through its linkage: the followers carry no motor and no limit, only their
+    /// `<mimic>` coupling. By virtual work, a driver force `F_d` squeezes an object between
+    /// the pads with `F_d / gain` per pad (`gain` = [`Self::width_gain`]), so the motor's force
+    /// limit is `force_n * gain`, and its gains are the per-finger servo gains times `gain`.
+    ///
+    /// Why one motor and not one per finger (the first design): every motor, limit and
+    /// coupling row of the multibody is solved one after another in the order rapier keeps
+    /// its awake bodies in, and that order changes whenever a body falls asleep (rapier
+    /// moves its last awake body into the sleeper's slot). With a motor on each finger and
+    /// the arm's six joints between them in that order, the two finger rows and the coupling
+    /// did not converge in 4 substeps: the pad forces alternated 18.9 / 20.8 N and a single
+    /// cube turned 18.6 deg and slid 11 mm between the pads while they closed (a `slip` at
+    /// 20 N). With the motor and the coupling on the same link both are solved together,
+    /// whatever the order: `crates/sim/tests/grasp_order.rs` pins that.
     fn apply_gripper_servo(&mut self, dt: f64) {
         let cmd = self.gripper_command;
         let goal = self.driver_for_width(cmd.width_m);
-        let gain = 1.0 + self.followers.iter().map(|f| f.multiplier).sum::<f64>();
+        let gain = self.width_gain();
         let max_step = cmd.speed_m_s.max(0.0) / gain * dt;
         let delta = (goal - self.driver_target_m).clamp(-max_step, max_step);
         self.driver_target_m += delta;
         let rate = if dt > 0.0 { delta / dt } else { 0.0 };
         let (k, c, f) = (
-            self.gains.finger_stiffness_n_m,
-            self.gains.finger_damping_ns_m,
-            cmd.force_n.max(0.0),
+            self.gains.finger_stiffness_n_m * gain,
+            self.gains.finger_damping_ns_m * gain,
+            cmd.force_n.max(0.0) * gain,
         );
         let target = self.driver_target_m;
         self.set_motor(self.driver, target, rate, k, c, f);
-        for follower in self.followers.clone() {
-            let t = follower.multiplier * target + follower.offset;
-            self.set_motor(follower.joint, t, follower.multiplier * rate, k, c, f);
+    }
+
+    /// Leaves the followers to their coupling: no limit rows of their own (the driver's limits
+    /// and the coupling bound them), so every gripper row lives on the driver's link.
+    fn free_followers(&mut self) {
+        for follower in &self.followers {
+            if let Some((mb, link_id)) = self.world.multibody_joints.get_mut(follower.joint.handle)
+                && let Some(link) = mb.link_mut(link_id)
+            {
+                let data = &mut link.joint.data;
+                data.limit_axes.remove(follower.joint.axis.into());
+                data.motor_axes.remove(follower.joint.axis.into());
+            }
         }
     }
 
@@ -967,18 +1016,52 @@ impl Cell {
         self.cubes.iter().find(|c| c.name == name).map(|c| c.size_m)
     }
 
-    /// Normal contact force between the pads and the cubes, per pad collider, N (the solver's
-    /// contact impulses divided by dt).
+    /// Normal contact force between the pads and the cubes, per finger, N (the solver's
+    /// contact impulses divided by dt): left, right for the RG2.
     pub fn pad_forces_n(&self) -> Vec<f64> {
+        self.pad_contacts().iter().map(|p| p.normal_n).collect()
+    }
+
+    /// Each finger's contact forces on the cubes in the last step: the normal force (the sum
+    /// of its contact points' normal impulses over dt) and the friction force (the magnitude
+    /// of the sum, per contact manifold, of the points' tangent impulses over dt; the points of
+    /// one manifold share its tangent basis).
+    pub fn pad_contacts(&self) -> Vec<control::PadContact> {
         let dt = self.dt_s();
-        self.pad_colliders
+        self.fingers
             .iter()
-            .map(|pad| {
-                self.cubes
-                    .iter()
-                    .filter_map(|c| self.world.narrow_phase.contact_pair(*pad, c.collider))
-                    .map(|pair| f64::from(pair.total_impulse_magnitude()) / dt)
-                    .sum()
+            .map(|finger| {
+                let mut normal = 0.0f64;
+                let mut friction = 0.0f64;
+                let mut cubes = Vec::new();
+                for cube in &self.cubes {
+                    let mut touched = false;
+                    for pad in &finger.colliders {
+                        let Some(pair) = self.world.narrow_phase.contact_pair(*pad, cube.collider)
+                        else {
+                            continue;
+                        };
+                        for manifold in pair.solver_manifolds() {
+                            let mut t = [0.0f64; 2];
+                            for point in &manifold.points {
+                                normal += f64::from(point.data.impulse) / dt;
+                                t[0] += f64::from(point.data.tangent_impulse[0]);
+                                t[1] += f64::from(point.data.tangent_impulse[1]);
+                                touched |= point.data.impulse > 0.0;
+                            }
+                            friction += t[0].hypot(t[1]) / dt;
+                        }
+                    }
+                    if touched {
+                        cubes.push(cube.name.clone());
+                    }
+                }
+                control::PadContact {
+                    finger: finger.link.clone(),
+                    normal_n: normal,
+                    friction_n: friction,
+                    cubes,
+                }
             })
             .collect()
     }

@@ -43,6 +43,10 @@ impl Plant for Cell {
         Cell::cube_speed(self, name)
     }
 
+    fn pad_contacts(&self) -> Vec<control::PadContact> {
+        Cell::pad_contacts(self)
+    }
+
     fn robot_table_contacts(&self) -> Vec<String> {
         Cell::robot_table_contacts(self)
             .into_iter()

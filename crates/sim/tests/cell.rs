@@ -446,7 +446,11 @@ fn a_grip_above_coulombs_bound_lifts_the_cube_and_one_below_drops_it() {
 /// near them, to save the solver their rows; this checks the arming keeps up.)
 #[test]
 fn a_joint_driven_past_its_limit_stops_at_it() {
-    let scene = default_scene(&[]);
+    // From the arm standing upright, so the forearm folds down beside the upper arm and the
+    // gripper hits nothing on its way to the limit (from the home pose it would slam into
+    // the front table at 1.5 kN, which is not what this test is about).
+    let q_start = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
+    let scene = default_scene(&[q_override(&q_start)]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let mut q = cell.arm_q();
     let elbow = 2;
