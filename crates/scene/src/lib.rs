@@ -11,6 +11,9 @@
 //! once rather than stopping at the first. [`Scene::validate`] re-checks a scene changed after
 //! loading (a perturbed start).
 //!
+//! It also owns [`random`]: a seeded generator of random but feasible scenes in a given cell
+//! (the project's main workload), whose distribution, guarantees and limits its doc states.
+//!
 //! It knows nothing of rapier, of URDF content (it only checks that the files exist), of
 //! kinematics or reachability, or of time: a scene that validates may still describe a mission
 //! that fails when it runs.
@@ -51,6 +54,7 @@
 mod error;
 mod keys;
 mod overrides;
+pub mod random;
 mod read;
 mod validate;
 

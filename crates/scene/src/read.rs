@@ -676,7 +676,7 @@ impl<'t> Fields<'t> {
 
 /// The known key `key` is most likely a typo of: one it is the start of (a forgotten unit
 /// suffix: `force` for `force_n`), else the nearest by edit distance if close enough.
-fn closest<'k>(key: &str, known: &[&'k str]) -> Option<&'k str> {
+pub(crate) fn closest<'k>(key: &str, known: &[&'k str]) -> Option<&'k str> {
     if key.chars().count() >= 3 {
         if let Some(k) = known.iter().find(|k| k.starts_with(key)) {
             return Some(k);
