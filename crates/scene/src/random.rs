@@ -4,8 +4,9 @@
 //! validated [`Scene`]: the base's physics, robot, gripper, motion, limits, verdict,
 //! perception, perturb and tables, with new cubes (`c1`, `c2`, ...) and one mission,
 //! `random`. It also sets `gripper.force_n` (see below) and `limits.mission_timeout_s`:
-//! `60 s + verdict.settle_s + tasks x limits.task_timeout_s` (at most [`MAX_TIMEOUT_S`]), so
-//! that the mission budget never ends a run that every task's own budget allows. The
+//! `60 s + verdict.settle_s + tasks x limits.task_timeout_s`, so that the mission budget never
+//! ends a run that every task's own budget allows (capped at [`MAX_TIMEOUT_S`], which
+//! [`MAX_TASKS`] tasks of the default 60 s stay under). The
 //! scene's `source` is `<random seed N in BASE>` (BASE the base scene's source): what its
 //! report header and any error then name.
 //!
@@ -32,29 +33,29 @@
 //!
 //! Broad on purpose: these scenes are run against the project by people who did not write
 //! them, so a default that avoided hard cases would hide exactly the failures the workload is
-//! for. Every default below is the widest the cell and the hardware allow, not the easiest.
+//! for. Every default below leans to the hard side of what the cell and the hardware allow.
 //!
 //! **Start layout.** The cube count is uniform in `cubes` (default 1 to 6: one cube is the
 //! simplest mission there is; six, twice the seed's three, fill the default cell's work
 //! tables enough that spots are found by search and spacing matters, and leave spare cubes
 //! for stacks of 4). Each cube's edge is uniform in `edge_m` (default 4 to 6 cm: the seed's
-//! 5 cm ±20 %; 6 cm leaves 2 cm of the default 8 cm opening, 4 cm still fills most of the
+//! 5 cm ±20 %; 6 cm leaves 2 cm of the default 8 cm opening, 4 cm still covers the whole
 //! 30 mm pads), its yaw uniform in ±`yaw_rad` (default pi/4: a square repeats every 90°, so
 //! ±45° is every distinct orientation, including the 45° case where the two grasp yaws tie),
 //! its mass log-uniform in `mass_kg` (default 0.05 to 1 kg: from half the seed's cube to ten
 //! times it, each factor of two equally likely because grip and slip scale with the mass;
-//! 1 kg is within the RG2's 2 kg payload and needs 6.4 N of Coulomb grip at the default pad
-//! friction). Its friction is the schema default (0.5), its colour one of [`MAX_CUBES`]
+//! 1 kg is within the RG2's 2 kg force-fit payload and needs 6.4 N of Coulomb grip at the
+//! default pad friction). Its friction is the schema default (0.5), its colour one of [`MAX_CUBES`]
 //! distinct colours (Okabe and Ito's colour-blind-safe set). It starts on a work table
 //! (`tables`; default every table but the robot's, whose top the base and the inner radius
 //! band take) drawn uniformly for each try, at a uniform point of that top such that:
 //! - its rotated footprint (a square turned by its yaw) stays `table_margin_m` inside the
-//!   top's edges (default 1 cm: the verdict's 5 mm tolerance and the perturbation stay on
-//!   the table, and the edge is a hard case that should occur);
+//!   top's edges (default 1 cm: twice the verdict's 5 mm tolerance, so a cube placed within
+//!   tolerance is still on the top; near the edge is a hard case that should occur);
 //! - the point's horizontal distance from the robot base's axis is within `radius_m`
 //!   (default 0.30 to 0.74 m, see below);
-//! - it is `spacing_m` or more from every other spot in use (default 0.12 m: an open
-//!   gripper's fingers reach open_width/2 + 16 mm = 56 mm from the cube they descend on, a
+//! - it is `spacing_m` or more from every other spot in use (default 0.12 m: at the default
+//!   8 cm opening the fingers reach 40 + 16 mm = 56 mm from the cube they descend on, a
 //!   6 cm cube's half-diagonal is 42 mm, so 0.12 m leaves about 2 cm between a finger and any
 //!   neighbour at any yaw for placement error and perception noise).
 //!
@@ -75,11 +76,11 @@
 //! is 542 s). The tasks are drawn by simulating the mission: the generator keeps which cube
 //! rests where (on a table spot, or on which cube). Each task picks a cube with nothing on it
 //! uniformly (so a support is never moved from under another cube), then:
-//! - with probability `stack_probability` (default 0.35: about a third of the tasks stack, so
-//!   that stacks of 2 are common and stacks of 3 and 4 occur in a few percent of the scenes)
-//!   it goes on the top cube of another pile, chosen uniformly among those whose pile then
-//!   stays at most `stack_max` cubes tall (default 4: one more than the seed's 3, where
-//!   reach and the stack's stability get hard) and that it is not already on;
+//! - with probability `stack_probability` (default 0.35: high enough that every stack height
+//!   up to 4 occurs; see the measured table below) it goes on the top cube of another pile,
+//!   chosen uniformly among those whose pile then stays at most `stack_max` cubes tall
+//!   (default 4: one more than the seed's 3, where reach and the stack's stability get
+//!   hard). The cube it is on now is not a top, so no task is a no-op;
 //! - otherwise, or if there is no such pile, it goes to a free table spot (`at_m` from the
 //!   table's centre) drawn as a start spot is, except that the footprint is its
 //!   circumscribed circle (radius edge/sqrt(2)), since the cube's final yaw depends on the
@@ -88,6 +89,13 @@
 //!
 //! A stacked cube's spot is its pile's. A cube may go onto a smaller one: centred, it is
 //! stable. Tasks release at rest (`release_height_m` 0) with no deliberate offset.
+//!
+//! Measured over seeds 0..2000 on `scenes/default.toml` (`cargo run -p scene --example
+//! random_distribution`): each cube count 1 to 6 in 15-18 % of the scenes and each task
+//! count 1 to 8 in 12-14 %; the tallest pile is 1 cube in 37 % of the scenes, 2 in 50 %,
+//! 3 in 12 % and 4 in 1.2 %; 27.5 % of the tasks stack (the rest of the 35 % found no pile
+//! to go on); the grip was raised above its draw in 2.6 % of the scenes. No seed needed a
+//! second whole-scene draw, so the retries do not bias the default distribution.
 //!
 //! **Grip.** `gripper.force_n` is uniform in `force_n` (default 5 to 40 N: the RG2's rated
 //! range, from just above the URCap's 4 N floor), then raised to `force_margin` times
