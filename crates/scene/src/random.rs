@@ -144,9 +144,7 @@ pub use spec::RandomSpec;
 use layout::{Cell, Piles, Rest, Spot, WorkTable};
 use rng::SplitMix64;
 
-use crate::{
-    Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, REST_TOLERANCE_M, Scene, Task, keys,
-};
+use crate::{Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Task, keys};
 
 /// The colours of the cubes `c1`, `c2`, ... in order: Okabe and Ito's colour-blind-safe
 /// palette (orange, sky blue, bluish green, yellow, blue, vermillion, reddish purple, black).
@@ -231,7 +229,7 @@ fn check_cell(base: &Scene) -> Result<(), RandomError> {
 /// The spec's work tables, or every table but the robot's.
 fn work_tables<'a>(base: &'a Scene, spec: &RandomSpec) -> Result<Vec<WorkTable<'a>>, RandomError> {
     if spec.tables.is_empty() {
-        let robot = robot_table(base);
+        let robot = crate::validate::robot_table(base);
         let tables: Vec<WorkTable<'a>> = base
             .tables
             .iter()
@@ -262,19 +260,6 @@ fn work_tables<'a>(base: &'a Scene, spec: &RandomSpec) -> Result<Vec<WorkTable<'
             }),
         })
         .collect()
-}
-
-/// The table the robot base stands on (as [`Scene::validate`] finds it).
-fn robot_table(base: &Scene) -> Option<&str> {
-    let [x, y, z] = base.robot.base_position_m;
-    base.tables
-        .iter()
-        .find(|(_, t)| {
-            (x - t.center_m[0]).abs() <= t.size_m[0] / 2.0
-                && (y - t.center_m[1]).abs() <= t.size_m[1] / 2.0
-                && (z - t.top_z_m).abs() <= REST_TOLERANCE_M
-        })
-        .map(|(name, _)| name.as_str())
 }
 
 /// The grip rule: what a cube of a given mass needs, and the force a draw gets.

@@ -470,18 +470,32 @@ fn table_has_shape(table: &Table) -> bool {
     table.top_z_m > 0.0 && table.size_m.iter().all(|s| *s > 0.0)
 }
 
+/// Whether `point` is on `table`'s top: over it, and within [`REST_TOLERANCE_M`] of its height.
+fn stands_on(point: [f64; 3], table: &Table) -> bool {
+    let [x, y, z] = point;
+    Footprint::of_table(table).contains([x, y], 0.0)
+        && (z - table.top_z_m).abs() <= REST_TOLERANCE_M
+}
+
+/// The table the robot base stands on, as the layout check finds it.
+pub(crate) fn robot_table(scene: &Scene) -> Option<&str> {
+    let base = scene.robot.base_position_m;
+    scene
+        .tables
+        .iter()
+        .find(|(_, t)| stands_on(base, t))
+        .map(|(name, _)| name.as_str())
+}
+
 fn robot_base(scene: &Scene, tables: &[(&String, &Table)], out: &mut Vec<Problem>) {
     let [x, y, z] = scene.robot.base_position_m;
+    if tables.iter().any(|(_, t)| stands_on([x, y, z], t)) {
+        return;
+    }
     let under: Vec<&(&String, &Table)> = tables
         .iter()
         .filter(|(_, t)| Footprint::of_table(t).contains([x, y], 0.0))
         .collect();
-    if under
-        .iter()
-        .any(|(_, t)| (z - t.top_z_m).abs() <= REST_TOLERANCE_M)
-    {
-        return;
-    }
     let message = match under.first() {
         Some((name, t)) => format!(
             "z = {} is not on the top of table {} (top_z_m = {}, tolerance {} m)",
