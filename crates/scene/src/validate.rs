@@ -94,7 +94,7 @@ fn file_problem(file: &Path) -> Option<String> {
 
 /// A range rule for one number.
 #[derive(Clone, Copy)]
-enum Rule {
+pub(crate) enum Rule {
     Positive,
     NonNegative,
     /// 0 < x <= hi
@@ -105,9 +105,12 @@ enum Rule {
     Between(f64, f64),
     /// lo <= x <= hi
     Within(f64, f64),
+    /// lo <= x
+    AtLeast(f64),
 }
 
-fn rule(out: &mut Vec<Problem>, path: String, x: f64, rule: Rule) {
+/// Reports `x` at `path` if it breaks `rule` (or is not finite).
+pub(crate) fn rule(out: &mut Vec<Problem>, path: String, x: f64, rule: Rule) {
     let message = match rule {
         Rule::Positive if x <= 0.0 => "must be positive".to_string(),
         Rule::NonNegative if x < 0.0 => "must not be negative".to_string(),
@@ -126,6 +129,7 @@ fn rule(out: &mut Vec<Problem>, path: String, x: f64, rule: Rule) {
         Rule::Within(lo, hi) if x < lo || x > hi => {
             format!("must be between {} and {}", number(lo), number(hi))
         }
+        Rule::AtLeast(lo) if x < lo => format!("must be at least {}", number(lo)),
         // Non-finite numbers are rejected when read; this catches any that get here.
         _ if !x.is_finite() => "must be a finite number".to_string(),
         _ => return,

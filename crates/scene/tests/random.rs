@@ -429,14 +429,14 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 cubes: [0, 3],
                 ..d()
             },
-            "random.cubes[0]: 0 must be at least 1",
+            "random.cubes[0]: must be at least 1, got 0",
         ),
         (
             RandomSpec {
                 cubes: [1, 9],
                 ..d()
             },
-            "random.cubes[1]: 9 must be at most 8",
+            "random.cubes[1]: must be at most 8, got 9",
         ),
         (
             RandomSpec {
@@ -464,14 +464,14 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 spacing_m: 0.05,
                 ..d()
             },
-            "random.spacing_m: 0.05 must be at least the largest cube's diagonal",
+            "random.spacing_m: must be at least the largest cube's diagonal, random.edge_m[1] x sqrt(2) = 0.084853 m, or two cubes could touch, got 0.05",
         ),
         (
             RandomSpec {
                 spacing_m: f64::NAN,
                 ..d()
             },
-            "random.spacing_m: nan must be a finite number",
+            "random.spacing_m: must be a finite number, got nan",
         ),
         (
             RandomSpec {
@@ -485,63 +485,63 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 radius_m: [-0.1, 0.5],
                 ..d()
             },
-            "random.radius_m[0]: -0.1 must be at least 0.0",
+            "random.radius_m[0]: must not be negative, got -0.1",
         ),
         (
             RandomSpec {
                 radius_m: [0.3, f64::INFINITY],
                 ..d()
             },
-            "random.radius_m[1]: inf must be a finite number",
+            "random.radius_m[1]: must be a finite number, got inf",
         ),
         (
             RandomSpec {
                 yaw_rad: -0.1,
                 ..d()
             },
-            "random.yaw_rad: -0.1 must be between 0.0 and 3.141592653589793",
+            "random.yaw_rad: must be between 0.0 and 3.141592653589793, got -0.1",
         ),
         (
             RandomSpec {
                 yaw_rad: 4.0,
                 ..d()
             },
-            "random.yaw_rad: 4.0 must be between 0.0 and 3.14",
+            "random.yaw_rad: must be between 0.0 and 3.141592653589793, got 4.0",
         ),
         (
             RandomSpec {
                 stack_max: 0,
                 ..d()
             },
-            "random.stack_max: 0 must be at least 1",
+            "random.stack_max: must be at least 1, got 0",
         ),
         (
             RandomSpec {
                 stack_probability: 1.5,
                 ..d()
             },
-            "random.stack_probability: 1.5 must be between 0.0 and 1.0",
+            "random.stack_probability: must be between 0.0 and 1.0, got 1.5",
         ),
         (
             RandomSpec {
                 stack_probability: -0.1,
                 ..d()
             },
-            "random.stack_probability: -0.1 must be between 0.0 and 1.0",
+            "random.stack_probability: must be between 0.0 and 1.0, got -0.1",
         ),
         (
             RandomSpec {
                 tasks: [0, 2],
                 ..d()
             },
-            "random.tasks[0]: 0 must be at least 1",
+            "random.tasks[0]: must be at least 1, got 0",
         ),
         (
             RandomSpec {
                 tasks: [1, 51],
                 ..d()
             },
-            "random.tasks[1]: 51 must be at most 50",
+            "random.tasks[1]: must be at most 50, got 51",
         ),
         (
             RandomSpec {
@@ -555,7 +555,7 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 edge_m: [0.0, 0.05],
                 ..d()
             },
-            "random.edge_m[0]: 0.0 must be positive",
+            "random.edge_m[0]: must be positive, got 0.0",
         ),
         (
             RandomSpec {
@@ -569,7 +569,7 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 mass_kg: [0.0, 1.0],
                 ..d()
             },
-            "random.mass_kg[0]: 0.0 must be positive",
+            "random.mass_kg[0]: must be positive, got 0.0",
         ),
         (
             RandomSpec {
@@ -583,14 +583,14 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 force_n: [5.0, 150.0],
                 ..d()
             },
-            "random.force_n[1]: 150.0 must be at most 100.0",
+            "random.force_n[1]: must be at most 100.0, got 150.0",
         ),
         (
             RandomSpec {
                 force_n: [-1.0, 40.0],
                 ..d()
             },
-            "random.force_n[0]: -1.0 must be positive",
+            "random.force_n[0]: must be positive, got -1.0",
         ),
         (
             RandomSpec {
@@ -604,28 +604,28 @@ fn each_invalid_field_gives_an_error_naming_it() {
                 force_margin: 0.9,
                 ..d()
             },
-            "random.force_margin: 0.9 must be at least 1.0",
+            "random.force_margin: must be at least 1.0, got 0.9",
         ),
         (
             RandomSpec {
                 lift_accel_m_s2: -1.0,
                 ..d()
             },
-            "random.lift_accel_m_s2: -1.0 must be at least 0.0",
+            "random.lift_accel_m_s2: must not be negative, got -1.0",
         ),
         (
             RandomSpec {
                 table_margin_m: -0.01,
                 ..d()
             },
-            "random.table_margin_m: -0.01 must be at least 0.0",
+            "random.table_margin_m: must not be negative, got -0.01",
         ),
         (
             RandomSpec {
                 table_margin_m: f64::NAN,
                 ..d()
             },
-            "random.table_margin_m: nan must be a finite number",
+            "random.table_margin_m: must be a finite number, got nan",
         ),
     ];
     for (spec, expected) in cases {

@@ -45,14 +45,12 @@ pub enum RandomError {
         range: String,
     },
     /// A number outside what its field allows.
-    #[error("{path}: {value} {rule}")]
+    #[error("{path}: {message}")]
     OutOfRange {
         /// The field's (or element's) path, `random.stack_probability`, `random.cubes[0]`.
         path: String,
-        /// The value as written.
-        value: String,
-        /// What is allowed, `must be between 0 and 1`.
-        rule: String,
+        /// What is allowed and what was given, `must be between 0.0 and 1.0, got 1.5`.
+        message: String,
     },
     /// `random.tables` names a table the base scene does not have.
     #[error("{path}: unknown table {name:?} (the base scene has: {known})")]

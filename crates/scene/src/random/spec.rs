@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{MAX_CUBES, MAX_TASKS, RandomError};
 use crate::read::{closest, number};
-use crate::{MAX_GRIP_FORCE_N, keys};
+use crate::validate::{self, Rule};
+use crate::{MAX_GRIP_FORCE_N, Problem, keys};
 
 /// The parameters of the distribution. [`Default`] is the broad distribution of the module
 /// doc; every field has a default, so a TOML table may set any subset of them.
@@ -100,40 +101,21 @@ fn path(key: &str) -> String {
     keys::join("random", key)
 }
 
-/// A range rule for one number.
-enum Rule {
-    /// x >= lo
-    AtLeast(f64),
-    /// x > 0
-    Positive,
-    /// lo <= x <= hi
-    Within(f64, f64),
-    /// 0 < x <= hi
-    PositiveAtMost(f64),
-}
-
+/// `x` at `path` by the scene's own range rule (the same messages: `must be positive, got
+/// -0.05`).
 fn check(path: String, x: f64, rule: Rule) -> Result<(), RandomError> {
-    let message = match rule {
-        _ if !x.is_finite() => "must be a finite number".to_string(),
-        Rule::AtLeast(lo) if x < lo => format!("must be at least {}", number(lo)),
-        Rule::Positive | Rule::PositiveAtMost(_) if x <= 0.0 => "must be positive".to_string(),
-        Rule::PositiveAtMost(hi) if x > hi => format!("must be at most {}", number(hi)),
-        Rule::Within(lo, hi) if x < lo || x > hi => {
-            format!("must be between {} and {}", number(lo), number(hi))
-        }
-        _ => return Ok(()),
-    };
-    Err(RandomError::OutOfRange {
-        path,
-        value: number(x),
-        rule: message,
-    })
+    let mut problems = Vec::new();
+    validate::rule(&mut problems, path, x, rule);
+    match problems.pop() {
+        Some(Problem { path, message }) => Err(RandomError::OutOfRange { path, message }),
+        None => Ok(()),
+    }
 }
 
 /// Each element of a real range by `rule`, then the order.
-fn real_range(key: &str, range: [f64; 2], rule: impl Fn() -> Rule) -> Result<(), RandomError> {
+fn real_range(key: &str, range: [f64; 2], rule: Rule) -> Result<(), RandomError> {
     for (i, x) in range.into_iter().enumerate() {
-        check(keys::index(&path(key), i), x, rule())?;
+        check(keys::index(&path(key), i), x, rule)?;
     }
     increasing(key, range[0] <= range[1], || {
         format!("[{}, {}]", number(range[0]), number(range[1]))
@@ -144,8 +126,7 @@ fn real_range(key: &str, range: [f64; 2], rule: impl Fn() -> Rule) -> Result<(),
 fn count_range(key: &str, range: [usize; 2], max: usize) -> Result<(), RandomError> {
     let out_of_range = |i: usize, value: usize, rule: String| RandomError::OutOfRange {
         path: keys::index(&path(key), i),
-        value: value.to_string(),
-        rule,
+        message: format!("{rule}, got {value}"),
     };
     if range[0] < 1 {
         return Err(out_of_range(0, range[0], "must be at least 1".to_string()));
@@ -171,11 +152,11 @@ fn increasing(key: &str, ordered: bool, shown: impl Fn() -> String) -> Result<()
 
 impl RandomSpec {
     /// Checks every field on its own (ranges ordered, counts and sizes positive,
-    /// probabilities in [0, 1], ...). Returns the first problem, in field order, naming its
-    /// field. What needs the base scene (the table names, the gripper's width and friction)
+    /// probabilities in [0, 1], ...). Returns the first problem, in field order (but
+    /// `edge_m` before `spacing_m`, which depends on it), naming its field. What needs the base scene (the table names, the gripper's width and friction)
     /// is checked by [`super::generate`].
     pub fn validate(&self) -> Result<(), RandomError> {
-        use Rule::{AtLeast, Positive, PositiveAtMost, Within};
+        use Rule::{AtLeast, NonNegative, Positive, PositiveAtMost, Within};
         count_range("cubes", self.cubes, MAX_CUBES)?;
         for (i, name) in self.tables.iter().enumerate() {
             if self.tables.iter().take(i).any(|n| n == name) {
@@ -185,21 +166,21 @@ impl RandomSpec {
                 });
             }
         }
-        real_range("edge_m", self.edge_m, || Positive)?;
+        real_range("edge_m", self.edge_m, Positive)?;
         let diagonal = self.edge_m[1] * std::f64::consts::SQRT_2;
         if self.spacing_m < diagonal {
             return Err(RandomError::OutOfRange {
                 path: path("spacing_m"),
-                value: number(self.spacing_m),
-                rule: format!(
+                message: format!(
                     "must be at least the largest cube's diagonal, random.edge_m[1] x sqrt(2) \
-                     = {} m, or two cubes could touch",
-                    number((diagonal * 1e6).ceil() / 1e6)
+                     = {} m, or two cubes could touch, got {}",
+                    number((diagonal * 1e6).ceil() / 1e6),
+                    number(self.spacing_m)
                 ),
             });
         }
         check(path("spacing_m"), self.spacing_m, Positive)?;
-        real_range("radius_m", self.radius_m, || AtLeast(0.0))?;
+        real_range("radius_m", self.radius_m, NonNegative)?;
         check(
             path("yaw_rad"),
             self.yaw_rad,
@@ -208,20 +189,19 @@ impl RandomSpec {
         if self.stack_max < 1 {
             return Err(RandomError::OutOfRange {
                 path: path("stack_max"),
-                value: self.stack_max.to_string(),
-                rule: "must be at least 1".to_string(),
+                message: format!("must be at least 1, got {}", self.stack_max),
             });
         }
         let p = self.stack_probability;
         check(path("stack_probability"), p, Within(0.0, 1.0))?;
         count_range("tasks", self.tasks, MAX_TASKS)?;
-        real_range("mass_kg", self.mass_kg, || Positive)?;
-        real_range("force_n", self.force_n, || PositiveAtMost(MAX_GRIP_FORCE_N))?;
+        real_range("mass_kg", self.mass_kg, Positive)?;
+        real_range("force_n", self.force_n, PositiveAtMost(MAX_GRIP_FORCE_N))?;
         check(path("force_margin"), self.force_margin, AtLeast(1.0))?;
         let a = self.lift_accel_m_s2;
-        check(path("lift_accel_m_s2"), a, AtLeast(0.0))?;
+        check(path("lift_accel_m_s2"), a, NonNegative)?;
         let margin = self.table_margin_m;
-        check(path("table_margin_m"), margin, AtLeast(0.0))
+        check(path("table_margin_m"), margin, NonNegative)
     }
 
     /// Reads a spec from TOML text holding the keys of a `[random]` table (`cubes = [2, 4]`,
