@@ -47,7 +47,7 @@ use nalgebra::Isometry3;
 use scene::{Place, Scene};
 use serde::Serialize;
 use sim::Cell;
-use sim::snapshot::{Layout, Shape};
+use sim::snapshot::Layout;
 
 use crate::run::{Observer, RunReport};
 
@@ -115,37 +115,9 @@ pub struct ShapeRecord {
     pub geometry: Geometry,
 }
 
-/// A collision shape's geometry, tagged by `kind`.
-#[derive(Debug, Clone, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Geometry {
-    /// A box centred on its frame.
-    Cuboid {
-        /// Half edge lengths, m.
-        half_extents_m: [f64; 3],
-    },
-    /// A cylinder centred on its frame, axis z.
-    Cylinder {
-        /// Radius, m.
-        radius_m: f64,
-        /// Half its length, m.
-        half_height_m: f64,
-    },
-    /// A sphere centred on its frame.
-    Ball {
-        /// Radius, m.
-        radius_m: f64,
-    },
-    /// Points within `radius_m` of the segment `a_m`-`b_m`.
-    Capsule {
-        /// Segment end, m.
-        a_m: [f64; 3],
-        /// Segment end, m.
-        b_m: [f64; 3],
-        /// Radius, m.
-        radius_m: f64,
-    },
-}
+/// A collision shape's geometry, tagged by `kind` (`cuboid`, `cylinder`, `ball`, `capsule`;
+/// the layout of a cell never holds a `convex_hull`: meshes are drawn as their boxes).
+pub use geometry::Shape as Geometry;
 
 /// A cube.
 #[derive(Debug, Clone, Serialize)]
@@ -514,26 +486,7 @@ fn header(scene: &Scene, seed: u64, rate_hz: f64, cell: &Cell, layout: &Layout) 
             name: s.name.clone(),
             color_rgb: s.color_rgb,
             pose: pose_array(&s.body_from_shape),
-            geometry: match &s.shape {
-                Shape::Cuboid { half_extents_m } => Geometry::Cuboid {
-                    half_extents_m: half_extents_m.map(round_6),
-                },
-                Shape::Cylinder {
-                    radius_m,
-                    half_height_m,
-                } => Geometry::Cylinder {
-                    radius_m: round_6(*radius_m),
-                    half_height_m: round_6(*half_height_m),
-                },
-                Shape::Ball { radius_m } => Geometry::Ball {
-                    radius_m: round_6(*radius_m),
-                },
-                Shape::Capsule { a_m, b_m, radius_m } => Geometry::Capsule {
-                    a_m: a_m.map(round_6),
-                    b_m: b_m.map(round_6),
-                    radius_m: round_6(*radius_m),
-                },
-            },
+            geometry: s.shape.rounded(),
         })
         .collect();
     let cubes = scene

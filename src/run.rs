@@ -65,7 +65,7 @@ pub enum RunError {
         /// The mission's name.
         mission: String,
         /// What failed.
-        source: runner::RunError,
+        source: runner::MissionError,
     },
 }
 
@@ -199,8 +199,17 @@ impl Plant for Observed<'_> {
     fn cube_speed(&self, name: &str) -> Option<(f64, f64)> {
         Plant::cube_speed(&self.cell, name)
     }
-    fn robot_table_contacts(&self) -> Vec<String> {
-        Plant::robot_table_contacts(&self.cell)
+    fn pad_contacts(&self) -> Vec<control::PadContact> {
+        Plant::pad_contacts(&self.cell)
+    }
+    fn contacts(&self) -> Vec<control::Contact> {
+        Plant::contacts(&self.cell)
+    }
+    fn robot_contact_forces(&self) -> Option<Vec<control::ContactForce>> {
+        Plant::robot_contact_forces(&self.cell)
+    }
+    fn robot_shapes(&self, model: &UrModel, gripper_width_m: f64) -> Option<geometry::RobotShapes> {
+        Plant::robot_shapes(&self.cell, model, gripper_width_m)
     }
     fn world_from_base(&self) -> Isometry3<f64> {
         Plant::world_from_base(&self.cell)

@@ -49,6 +49,20 @@ struct Args {
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
 
+    /// Run a random scene instead: generated from SEED in the cell of --scene (its tables,
+    /// robot, gripper, physics; its cubes and missions are replaced), see `scene::random`
+    #[arg(long, value_name = "SEED")]
+    random: Option<u64>,
+
+    /// With --random: the distribution, a TOML file of `scene::random::RandomSpec` keys
+    /// (default: the broad default distribution)
+    #[arg(long, value_name = "FILE.toml", requires = "random")]
+    random_spec: Option<PathBuf>,
+
+    /// Write the scene that runs (resolved, with every default; a --random scene) as TOML
+    #[arg(long, value_name = "FILE.toml")]
+    save_scene: Option<PathBuf>,
+
     /// Benchmark: run the scene N times (one core, nothing recorded) and print the median
     /// wall time, real-time factor and steps per second; exit 0 if every run passed
     #[arg(long, value_name = "N")]
@@ -89,7 +103,7 @@ fn main() {
 /// `--bench N`: the medians of N identical runs (the machines are shared and noisy: medians,
 /// not means or minima).
 fn bench(args: &Args, runs: usize) -> anyhow::Result<bool> {
-    let scene = args.scene.load()?;
+    let scene = load_scene(args)?;
     let runs = runs.max(1);
     let mut walls = Vec::with_capacity(runs);
     let mut all_pass = true;
@@ -126,8 +140,34 @@ fn bench(args: &Args, runs: usize) -> anyhow::Result<bool> {
     Ok(all_pass)
 }
 
+/// The scene the run is for: the file's, or a random one generated in its cell.
+fn load_scene(args: &Args) -> anyhow::Result<scene::Scene> {
+    let base = args.scene.load()?;
+    let scene = match args.random {
+        None => base,
+        Some(seed) => {
+            let spec = match &args.random_spec {
+                Some(path) => {
+                    let text = std::fs::read_to_string(path)
+                        .with_context(|| format!("reading {}", path.display()))?;
+                    scene::random::RandomSpec::from_toml_str(&text)
+                        .with_context(|| path.display().to_string())?
+                }
+                None => scene::random::RandomSpec::default(),
+            };
+            scene::random::generate(&base, &spec, seed)
+                .with_context(|| format!("--random {seed}"))?
+        }
+    };
+    if let Some(path) = &args.save_scene {
+        std::fs::write(path, scene.to_toml_string())
+            .with_context(|| format!("writing the scene {}", path.display()))?;
+    }
+    Ok(scene)
+}
+
 fn run(args: &Args) -> anyhow::Result<RunReport> {
-    let mut scene = args.scene.load()?;
+    let mut scene = load_scene(args)?;
     if !args.missions.is_empty() {
         let unknown: Vec<&String> = args
             .missions

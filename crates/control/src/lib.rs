@@ -63,7 +63,7 @@ pub use joint_move::{
     JointSpeedLimits, Trajectory, UR5_JOINT_SPEED_LIMIT_RAD_S, plan_joint_move_to_pose,
 };
 pub use perception::{Observation, Perception, PerceptionOptions, SplitMix64};
-pub use plant::{PadContact, Plant, PlantError};
+pub use plant::{BodyRef, Contact, ContactForce, PadContact, Plant, PlantError};
 pub use profile::{ProfileSample, TrapezoidalProfile};
 pub use servo::{ArmCommand, JointServo, ServoOptions};
 pub use singularity::{SingularityKind, SingularityMeasures};

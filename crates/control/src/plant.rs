@@ -1,7 +1,7 @@
 //! The plant interface a mission runner drives: the simulated cell implements it, and so does
 //! the perfect kinematic [`crate::fake::FakePlant`] used to test mission logic without physics.
 
-use kinematics::Joints;
+use kinematics::{Joints, UrModel};
 use nalgebra::Isometry3;
 
 use crate::gripper::GripperCommand;
@@ -48,6 +48,68 @@ pub struct PadContact {
     pub cubes: Vec<String>,
 }
 
+/// A body of the cell, as contacts name it.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum BodyRef {
+    /// A robot link (the gripper's body is part of the link it is bolted to); `finger` for a
+    /// finger link (pad and finger bar).
+    Link {
+        /// The URDF link name.
+        link: String,
+        /// Whether it is a finger.
+        finger: bool,
+    },
+    /// A cube of the scene.
+    Cube(String),
+    /// A table of the scene.
+    Table(String),
+    /// The floor.
+    Floor,
+}
+
+impl std::fmt::Display for BodyRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BodyRef::Link { link, .. } => write!(f, "{link}"),
+            BodyRef::Cube(name) => write!(f, "cube {name}"),
+            BodyRef::Table(name) => write!(f, "table {name}"),
+            BodyRef::Floor => f.write_str("the floor"),
+        }
+    }
+}
+
+/// Two bodies touching: the solver pushed them apart in the last step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contact {
+    /// One body (a robot link whenever one of the two is).
+    pub a: BodyRef,
+    /// The other.
+    pub b: BodyRef,
+    /// The normal force between them, N (the contact impulses over dt).
+    pub force_n: f64,
+    /// Their distance now from a fresh geometric query, m (0 when they touch or overlap):
+    /// the solver may push on a pair a few millimetres apart (a speculative contact, or a
+    /// contact point recycled from an earlier step), which this tells apart from a touch.
+    pub distance_m: f64,
+}
+
+/// A contact force on the robot: where it acts and how hard, in the world frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactForce {
+    /// The robot link it acts on.
+    pub link: String,
+    /// Whether that link is a finger (pad and finger bar).
+    pub finger: bool,
+    /// The kinematic frame that link rides on: `i` in 1..=6 is the one joint `i` turns (6 is
+    /// `tool0`, which the gripper rides on).
+    pub frame: usize,
+    /// The point it acts at, m.
+    pub point_m: [f64; 3],
+    /// The force on the robot (normal and friction), N: the contact impulses of the last
+    /// step over dt.
+    pub force_n: [f64; 3],
+}
+
 /// What the controller can see and do: a fixed-step plant with a UR arm in position-motor
 /// mode, a force-limited two-finger gripper and cubes it can observe.
 ///
@@ -80,9 +142,27 @@ pub trait Plant {
     fn pad_contacts(&self) -> Vec<PadContact> {
         Vec::new()
     }
-    /// Robot parts touching a table or the floor now, one sentence each (empty by default).
-    fn robot_table_contacts(&self) -> Vec<String> {
+    /// Every pair of bodies touching now (the solver applied a force between them in the
+    /// last step), pairs of two fixed bodies excepted; empty by default (a plant that cannot
+    /// tell).
+    fn contacts(&self) -> Vec<Contact> {
         Vec::new()
+    }
+    /// Every contact force on the robot's links and fingers in the last step (what the
+    /// joints feel beyond the arm's own dynamics: a UR's model-based collision detection
+    /// estimates exactly these torques); `None` by default (a plant that cannot tell).
+    fn robot_contact_forces(&self) -> Option<Vec<ContactForce>> {
+        None
+    }
+    /// The robot's collision shapes on the frames of `model`, the fingers at
+    /// `gripper_width_m`, for collision-checked planning; `None` by default (a plant without
+    /// geometry: plans are then not checked for collisions).
+    fn robot_shapes(
+        &self,
+        _model: &UrModel,
+        _gripper_width_m: f64,
+    ) -> Option<geometry::RobotShapes> {
+        None
     }
     /// The controller entered `phase` of task `task` (1-based): for recorders and logs. The
     /// default ignores it.

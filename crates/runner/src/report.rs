@@ -1,52 +1,106 @@
-//! What a mission run produces: per-cube results, failures with kind and time, a verdict.
+//! What a mission run produces: per-cube results, per-task grasp figures and plans, failures
+//! with kind and time, a verdict.
 
 use serde::Serialize;
 
-/// Why a mission failed. Every failure carries one of these, a time and a detail.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+use crate::plan::TaskPlan;
+
+/// Why a mission failed. Every failure carries one of these, a time and a detail; the rule
+/// that raises each is in `docs/report.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FailureKind {
-    /// A pose the task needs has no IK solution within the joint limits (found before moving).
+    /// A pose a task needs has no IK solution within the joint limits (found before moving).
     IkUnreachable,
     /// A straight-line move would cross a singularity or flip the IK branch (refused before it
     /// started).
     SingularPath,
+    /// No collision-free path was found for a task (found before moving); the detail names
+    /// the body in the way.
+    NoPath,
     /// The fingers closed fully: nothing between them.
     MissedGrasp,
     /// The held cube moved in the hand by more than the slip threshold.
     Slip,
-    /// The held cube left the hand.
+    /// A held cube left the hand, or a released cube fell farther than it was released above
+    /// its support.
     Drop,
     /// A cube ended tilted beyond the tolerance.
     Topple,
-    /// The arm or gripper touched a table or the floor.
+    /// A placed cube ended below its target by more than half its size (it fell off its
+    /// support), upright.
+    FellOff,
+    /// The robot (or the cube it holds) touched something it must not: the detail names the
+    /// link and the body.
     Collision,
+    /// A joint's torque departed from what the arm's model expects by more than
+    /// `robot.protective_stop_torque_nm`: the arm stopped where it was, as a UR's protective
+    /// stop does.
+    ProtectiveStop,
+    /// A joint stayed farther than `robot.following_error_rad` from where it was commanded for
+    /// longer than `robot.following_error_time_s`, or a move did not arrive.
+    Blocked,
     /// A cube was still moving after the settle time.
     NotSettled,
     /// A cube that was not being handled moved.
     Disturbed,
     /// A cube ended upright and at rest, but outside the placement tolerance.
     Misplaced,
+    /// The mission stopped before this cube's task began.
+    NotAttempted,
     /// A task or the mission exceeded its simulated-time budget.
     Timeout,
 }
 
 impl FailureKind {
+    /// Every kind, in declaration order.
+    pub const ALL: [FailureKind; 16] = [
+        Self::IkUnreachable,
+        Self::SingularPath,
+        Self::NoPath,
+        Self::MissedGrasp,
+        Self::Slip,
+        Self::Drop,
+        Self::Topple,
+        Self::FellOff,
+        Self::Collision,
+        Self::ProtectiveStop,
+        Self::Blocked,
+        Self::NotSettled,
+        Self::Disturbed,
+        Self::Misplaced,
+        Self::NotAttempted,
+        Self::Timeout,
+    ];
+
     /// The snake_case name used in reports.
     pub fn as_str(self) -> &'static str {
         match self {
             Self::IkUnreachable => "ik_unreachable",
             Self::SingularPath => "singular_path",
+            Self::NoPath => "no_path",
             Self::MissedGrasp => "missed_grasp",
             Self::Slip => "slip",
             Self::Drop => "drop",
             Self::Topple => "topple",
+            Self::FellOff => "fell_off",
             Self::Collision => "collision",
+            Self::ProtectiveStop => "protective_stop",
+            Self::Blocked => "blocked",
             Self::NotSettled => "not_settled",
             Self::Disturbed => "disturbed",
             Self::Misplaced => "misplaced",
+            Self::NotAttempted => "not_attempted",
             Self::Timeout => "timeout",
         }
+    }
+
+    /// Whether a failure of this kind is found before anything moves (planning).
+    pub fn is_planning(self) -> bool {
+        matches!(
+            self,
+            Self::IkUnreachable | Self::SingularPath | Self::NoPath
+        )
     }
 }
 
@@ -63,6 +117,8 @@ pub struct Failure {
     pub kind: FailureKind,
     /// The cube concerned, if any.
     pub cube: Option<String>,
+    /// The task concerned (1-based), if any.
+    pub task: Option<usize>,
     /// Simulated time since the mission started, s.
     pub time_s: f64,
     /// A human sentence with the numbers.
@@ -98,6 +154,59 @@ pub struct CubeResult {
     pub at_rest: bool,
     /// Whether it counts as placed.
     pub ok: bool,
+    /// Whether a task of the mission was to move it and the mission stopped before that
+    /// task began: it is then judged as it stands but left out of placement figures.
+    pub attempted: bool,
+}
+
+/// How a task's grasp went: the margin the grip had, how hard the pads' friction worked
+/// and how far the cube moved in the hand, from the moment the grip was made (the fingers
+/// stalled and squeezed for the settle time) to the release.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspReport {
+    /// The commanded grip force, N.
+    pub force_n: f64,
+    /// Coulomb's bound for this cube: the smallest grip whose friction carries it through the
+    /// lift's acceleration, `m (|g| + a) / (2 mu)`, N.
+    pub coulomb_bound_n: f64,
+    /// `force_n / coulomb_bound_n`: below 1 the cube must slip.
+    pub force_margin: f64,
+    /// Width between the pads when the grip was made, m.
+    pub grip_width_m: f64,
+    /// Each pad's (finger's) largest friction utilisation `|f_t| / (mu f_n)` from the grip to
+    /// the release, in finger order (left, right for the RG2): 1 is sliding.
+    pub peak_friction_utilisation: Vec<f64>,
+    /// Largest distance the cube's centre moved in the pad frame (the TCP frame), m.
+    pub in_hand_slip_m: f64,
+    /// Largest rotation of the cube in the pad frame, deg.
+    pub in_hand_rotation_deg: f64,
+}
+
+/// How a task ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskStatus {
+    /// It ran to the end (the cube released, the gripper withdrawn).
+    Done,
+    /// It stopped with a failure.
+    Failed,
+    /// The mission stopped before it began.
+    NotAttempted,
+}
+
+/// One task of a mission: its plan, and how its grasp went.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TaskReport {
+    /// 1-based index in the mission.
+    pub task: usize,
+    /// The cube it moves.
+    pub cube: String,
+    /// How it ended.
+    pub status: TaskStatus,
+    /// The plan it executed (computed when the task began), if planning succeeded.
+    pub plan: Option<TaskPlan>,
+    /// The grasp's figures, if the grip was made.
+    pub grasp: Option<GraspReport>,
 }
 
 /// One mission's outcome.
@@ -109,6 +218,8 @@ pub struct MissionReport {
     pub verdict: Verdict,
     /// Every cube of the scene, judged.
     pub cubes: Vec<CubeResult>,
+    /// Every task, in order.
+    pub tasks: Vec<TaskReport>,
     /// What went wrong, in time order.
     pub failures: Vec<Failure>,
     /// Simulated time the mission took, s.

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use control::fake::FakePlant;
 use kinematics::UrModel;
-use runner::{RunError, RunOptions, perturbed, run_mission};
+use runner::{MissionError, RunOptions, perturbed, run_mission};
 use scene::Scene;
 
 /// The robustness perturbation: ±2 cm in x and y, ±15 deg of yaw.
@@ -85,7 +85,7 @@ fn a_perturbation_too_large_for_the_cell_is_refused_not_run() {
     )
     .expect_err("an invalid start must not run");
     match &err {
-        RunError::InvalidScene { why, problems } => {
+        MissionError::InvalidScene { why, problems } => {
             assert!(why.contains("[perturb]"), "{why}");
             assert!(!problems.is_empty());
             for line in problems {

@@ -180,9 +180,28 @@ pub struct Robot {
     /// true, as a UR controller does (it knows its link masses). A carried cube's weight is
     /// never compensated: it acts through the contacts and the joint servo holds it.
     pub gravity_compensation: bool,
+    /// The protective stop: when a joint's measured torque departs from what the arm's model
+    /// expects (the held cube's weight through the arm, with the links' own weight
+    /// compensated) by more than this, the arm stops where it is and the task fails with
+    /// `protective_stop`, as a UR's does when it senses a collision in its joint currents.
+    /// Per joint, `shoulder_pan_joint` .. `wrist_3_joint`; default
+    /// [`Robot::DEFAULT_PROTECTIVE_STOP_TORQUE_NM`]. Each must be positive.
+    pub protective_stop_torque_nm: [f64; 6],
+    /// A joint farther than this from where it is commanded ... (`following_error_time_s`);
+    /// default 0.05 rad. Must be positive.
+    pub following_error_rad: f64,
+    /// ... for longer than this is `blocked`; default 0.5 s. Must be positive.
+    pub following_error_time_s: f64,
 }
 
 impl Robot {
+    /// The default protective-stop torque deviation per joint, N·m: a tenth of each UR5
+    /// joint's rated torque (150, 150, 150, 28, 28, 28 N·m, robot-facts 2.4) on the big
+    /// joints, a fifth on the wrist. In the seed's missions the largest deviation measured
+    /// (inertia of the accelerating links, servo lag) stays below a third of these
+    /// (README, Reliability); a hit on a table reaches them within a few steps.
+    pub const DEFAULT_PROTECTIVE_STOP_TORQUE_NM: [f64; 6] = [15.0, 15.0, 15.0, 5.6, 5.6, 5.6];
+
     /// The default stiffness, 1e4 N·m/rad.
     ///
     /// Why not stiffer: with 1e5 N·m/rad (and the old damping of 2·sqrt(k)) the pads shook
@@ -224,6 +243,9 @@ impl Default for Robot {
             ),
             flange_link: "tool0".to_string(),
             gravity_compensation: true,
+            protective_stop_torque_nm: Self::DEFAULT_PROTECTIVE_STOP_TORQUE_NM,
+            following_error_rad: 0.05,
+            following_error_time_s: 0.5,
         }
     }
 }
@@ -274,6 +296,12 @@ pub struct Motion {
     pub approach_height_m: f64,
     /// Carry height above the highest thing passed over; default 0.10 m. Must be >= 0.
     pub carry_clearance_m: f64,
+    /// Smallest distance a planned joint move keeps between the robot (or the cube it holds)
+    /// and anything else; default 0.01 m. Must be >= 0.
+    pub clearance_m: f64,
+    /// Smallest distance the straight lines near a cube (descend, lift, place, retreat) keep;
+    /// default 0.002 m. Must be >= 0.
+    pub approach_clearance_m: f64,
 }
 
 impl Default for Motion {
@@ -284,6 +312,8 @@ impl Default for Motion {
             cartesian_speed_m_s: 0.1,
             approach_height_m: 0.10,
             carry_clearance_m: 0.10,
+            clearance_m: 0.01,
+            approach_clearance_m: 0.002,
         }
     }
 }

@@ -194,6 +194,13 @@ fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
             .unwrap_or_else(|| Robot::default_damping_nms_rad(joint_stiffness_nm_rad)),
         flange_link: f.or("flange_link", d.flange_link, out),
         gravity_compensation: f.or("gravity_compensation", d.gravity_compensation, out),
+        protective_stop_torque_nm: f.or(
+            "protective_stop_torque_nm",
+            d.protective_stop_torque_nm,
+            out,
+        ),
+        following_error_rad: f.or("following_error_rad", d.following_error_rad, out),
+        following_error_time_s: f.or("following_error_time_s", d.following_error_time_s, out),
     };
     f.finish(out);
     robot
@@ -221,6 +228,8 @@ fn motion(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Motion {
         cartesian_speed_m_s: f.or("cartesian_speed_m_s", d.cartesian_speed_m_s, out),
         approach_height_m: f.or("approach_height_m", d.approach_height_m, out),
         carry_clearance_m: f.or("carry_clearance_m", d.carry_clearance_m, out),
+        clearance_m: f.or("clearance_m", d.clearance_m, out),
+        approach_clearance_m: f.or("approach_clearance_m", d.approach_clearance_m, out),
     };
     f.finish(out);
     motion

@@ -187,6 +187,22 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
         c,
         NonNegativeAtMost(MAX_JOINT_GAIN),
     );
+    for (i, t) in r.protective_stop_torque_nm.iter().enumerate() {
+        let path = keys::index("robot.protective_stop_torque_nm", i);
+        rule(out, path, *t, Positive);
+    }
+    rule(
+        out,
+        "robot.following_error_rad".into(),
+        r.following_error_rad,
+        Positive,
+    );
+    rule(
+        out,
+        "robot.following_error_time_s".into(),
+        r.following_error_time_s,
+        Positive,
+    );
 
     let g = &scene.gripper;
     rule(
@@ -233,6 +249,13 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
         out,
         "motion.carry_clearance_m".into(),
         m.carry_clearance_m,
+        NonNegative,
+    );
+    rule(out, "motion.clearance_m".into(), m.clearance_m, NonNegative);
+    rule(
+        out,
+        "motion.approach_clearance_m".into(),
+        m.approach_clearance_m,
         NonNegative,
     );
 

@@ -144,6 +144,34 @@ struct Finger {
     colliders: Vec<ColliderHandle>,
 }
 
+/// A robot collider, for the planner's copy of the robot's shapes.
+#[derive(Clone, Debug)]
+struct RobotCollider {
+    collider: ColliderHandle,
+    body: RigidBodyHandle,
+    /// The URDF link of its body (after fixed links were merged).
+    link: String,
+    /// The kinematic frame its body rides on: 0 the base, `i` the one joint `i` turns; the
+    /// gripper's links ride on 6 (`tool0`).
+    frame: usize,
+    /// Set for a finger's collider: how its link moves with the gripper width.
+    finger: Option<FingerMotion>,
+}
+
+/// How a finger link sits on `tool0` at a given joint value.
+#[derive(Clone, Debug)]
+struct FingerMotion {
+    /// The link's pose in `tool0` with the finger joint at zero.
+    tool0_from_link_at_zero: Isometry3<f64>,
+    /// The joint's axis in the link frame (URDF `<axis>`).
+    axis: Vector3<f64>,
+    /// Prismatic (else revolute).
+    prismatic: bool,
+    /// `q = multiplier * q_driver + offset` (1, 0 for the driver).
+    multiplier: f64,
+    offset: f64,
+}
+
 /// A dynamic cube.
 #[derive(Clone, Debug)]
 struct CubeBody {
@@ -175,6 +203,8 @@ pub struct Cell {
     pad_colliders: Vec<ColliderHandle>,
     /// The finger links with their colliders, in URDF order (left, right for the RG2).
     fingers: Vec<Finger>,
+    /// Every robot collider but the fixed base's, for [`Cell::robot_shapes`].
+    robot_parts: Vec<RobotCollider>,
     robot_colliders: Vec<ColliderHandle>,
     table_colliders: Vec<(String, ColliderHandle)>,
     cubes: Vec<CubeBody>,
@@ -313,6 +343,12 @@ impl Cell {
         // a cube's sides) and a pad over a table no longer make multibody contact constraints
         // that carry no impulse. 1 cm still covers 2.4 m/s of approach per 1/240 s step.
         params.normalized_prediction_distance = physics.prediction_distance_m as f32;
+        // No recycled contact points: a pair that moved less than 5 cm keeps its old points in
+        // rapier's default, and a finger near a table's edge then kept a stale point that
+        // pushed it with 75 N while it was 7 mm above the top. Every pair with a cube has the
+        // friction hook and is never recycled anyway, so this changes only the robot's pairs
+        // with the tables and the floor.
+        params.contact_recycling = false;
         params.num_internal_pgs_iterations = physics.internal_pgs_iterations;
         params.friction_in_bias_pass = physics.friction_in_bias_pass;
 
@@ -560,6 +596,46 @@ impl Cell {
         let tool0_from_tcp =
             root_from_links[TOOL0_LINK].inverse() * root_from_links[&scene.gripper.tcp_link];
 
+        // The planner's copy of the robot: which frame each collider rides on, and how the
+        // fingers move with the width.
+        let arm_joint_names: Vec<&str> = arm_chain.iter().map(|j| j.name.as_str()).collect();
+        let mut robot_parts = Vec::new();
+        for (name, link) in link_names.iter().zip(&handles.links) {
+            let frame = arm
+                .movable_joints_to(name)
+                .iter()
+                .filter(|j| arm_joint_names.contains(&j.name.as_str()))
+                .count();
+            if frame == 0 {
+                continue; // the fixed base: no motion changes what it touches
+            }
+            let finger = gripper_joints
+                .iter()
+                .find(|j| &j.child.link == name)
+                .map(|j| {
+                    let (multiplier, offset) = j.mimic.as_ref().map_or((1.0, 0.0), |m| {
+                        (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
+                    });
+                    FingerMotion {
+                        tool0_from_link_at_zero: root_from_links[TOOL0_LINK].inverse()
+                            * root_from_links[name],
+                        axis: Vector3::from(*j.axis.xyz),
+                        prismatic: j.joint_type == rapier3d_urdf::urdf_rs::JointType::Prismatic,
+                        multiplier,
+                        offset,
+                    }
+                });
+            for c in &link.colliders {
+                robot_parts.push(RobotCollider {
+                    collider: c.handle,
+                    body: link.body,
+                    link: name.clone(),
+                    frame,
+                    finger: finger.clone(),
+                });
+            }
+        }
+
         let driver_urdf_limits = [driver_joint.limit.lower, driver_joint.limit.upper];
         let mut cell = Self {
             world,
@@ -583,6 +659,7 @@ impl Cell {
             gains: ServoGains::default(),
             pad_colliders,
             fingers,
+            robot_parts,
             robot_colliders,
             table_colliders,
             cubes,
@@ -1082,6 +1159,137 @@ impl Cell {
             .collect()
     }
 
+    /// Every pair of bodies touching now: the solver applied a normal force between them in
+    /// the last step (fresh every step, unlike the narrow phase's recycled contact points,
+    /// whose distances can be 5 cm stale). Pairs of two fixed bodies (the robot's base on its
+    /// table) are left out; a robot link comes first in its pair.
+    pub fn contacts(&self) -> Vec<control::Contact> {
+        let dt = self.dt_s();
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs() {
+            let impulse = pair.total_impulse_magnitude();
+            if impulse <= 0.0 {
+                continue;
+            }
+            let body_of = |c: ColliderHandle| self.world.colliders.get(c).and_then(|c| c.parent());
+            let (Some(b1), Some(b2)) = (body_of(pair.collider1), body_of(pair.collider2)) else {
+                continue;
+            };
+            let dynamic =
+                |b: RigidBodyHandle| self.world.bodies.get(b).is_some_and(|b| b.is_dynamic());
+            if !dynamic(b1) && !dynamic(b2) {
+                continue;
+            }
+            let (Some(a), Some(b)) = (self.body_ref(b1), self.body_ref(b2)) else {
+                continue;
+            };
+            let (a, b) = if matches!(b, control::BodyRef::Link { .. })
+                && !matches!(a, control::BodyRef::Link { .. })
+            {
+                (b, a)
+            } else {
+                (a, b)
+            };
+            let distance_m = match (
+                self.world.colliders.get(pair.collider1),
+                self.world.colliders.get(pair.collider2),
+            ) {
+                (Some(c1), Some(c2)) => rapier3d::parry::query::distance(
+                    c1.position(),
+                    c1.shape(),
+                    c2.position(),
+                    c2.shape(),
+                )
+                .map_or(0.0, |d| f64::from(d.distance)),
+                _ => 0.0,
+            };
+            out.push(control::Contact {
+                a,
+                b,
+                force_n: f64::from(impulse) / dt,
+                distance_m,
+            });
+        }
+        out
+    }
+
+    /// The [`control::BodyRef`] of a body, from its display name.
+    fn body_ref(&self, body: RigidBodyHandle) -> Option<control::BodyRef> {
+        let name = self.body_names.get(&body)?;
+        Some(if let Some(link) = name.strip_prefix("link ") {
+            control::BodyRef::Link {
+                link: link.to_string(),
+                finger: self.fingers.iter().any(|f| f.link == link),
+            }
+        } else if let Some(cube) = name.strip_prefix("cube ") {
+            control::BodyRef::Cube(cube.to_string())
+        } else if let Some(table) = name.strip_prefix("table ") {
+            control::BodyRef::Table(table.to_string())
+        } else {
+            control::BodyRef::Floor
+        })
+    }
+
+    /// Every contact force on the robot's links and fingers in the last step, in the world:
+    /// each contact point's normal impulse along the manifold's normal and its friction
+    /// impulse in the manifold's tangent basis, over dt. The basis is the one rapier's solver
+    /// builds from the normal for a multibody contact (the robot is one): the orthonormal
+    /// vector of Duff et al., "Building an Orthonormal Basis, Revisited" (JCGT 2017), and the
+    /// cross product, so the step's total friction impulse, which rapier keeps in those
+    /// coordinates, is turned back into a world vector exactly.
+    pub fn robot_contact_forces(&self) -> Vec<control::ContactForce> {
+        let dt = self.dt_s();
+        let mut out = Vec::new();
+        let part = |c: ColliderHandle| self.robot_parts.iter().find(|p| p.collider == c);
+        for pair in self.world.narrow_phase.contact_pairs() {
+            if pair.total_impulse_magnitude() <= 0.0 {
+                continue;
+            }
+            // The robot's side: +1 when it is collider1 (the impulses are on body 1), -1 when
+            // it is collider2.
+            let (robot, robot_collider, sign) = match (part(pair.collider1), part(pair.collider2)) {
+                (Some(p), None) => (p, pair.collider1, 1.0),
+                (None, Some(p)) => (p, pair.collider2, -1.0),
+                _ => continue,
+            };
+            let Some(collider) = self.world.colliders.get(robot_collider) else {
+                continue;
+            };
+            let world_from_collider = iso_from_pose(collider.position());
+            for manifold in pair.solver_manifolds() {
+                let normal = na_from_vector(manifold.data.normal);
+                let force_dir1 = -normal;
+                let tangent1 = orthonormal_vector(&force_dir1);
+                let tangent2 = force_dir1.cross(&tangent1);
+                for point in &manifold.points {
+                    let n = f64::from(point.data.impulse);
+                    let t = point.data.tangent_impulse;
+                    let friction = tangent1 * f64::from(t[0]) + tangent2 * f64::from(t[1]);
+                    // On body 1: -normal * n (pushed away from body 2) and the friction.
+                    let on_body1 = -normal * n + friction;
+                    let force = on_body1 * sign / dt;
+                    if force.norm() == 0.0 {
+                        continue;
+                    }
+                    let local = if sign > 0.0 {
+                        point.local_p1
+                    } else {
+                        point.local_p2
+                    };
+                    let p = world_from_collider * nalgebra::Point3::from(na_from_vector(local));
+                    out.push(control::ContactForce {
+                        link: robot.link.clone(),
+                        finger: robot.finger.is_some(),
+                        frame: robot.frame,
+                        point_m: [p.x, p.y, p.z],
+                        force_n: [force.x, force.y, force.z],
+                    });
+                }
+            }
+        }
+        out
+    }
+
     /// Robot parts (links, pads) in contact with a table or the floor now, as
     /// `(robot body, table)` names. The base link resting on its table does not count.
     pub fn robot_table_contacts(&self) -> Vec<(String, String)> {
@@ -1126,6 +1334,71 @@ impl Cell {
         out
     }
 
+    /// The robot's collision shapes as a planner needs them: each on the frame of `model` it
+    /// rides on (measured now, from the simulated bodies and `model`'s forward kinematics at
+    /// the current joint positions, so `model` must be the DH model of the simulated arm),
+    /// with the fingers placed at `gripper_width_m`. Meshes are given as their convex hulls.
+    /// The fixed base is left out: no motion changes what it touches.
+    pub fn robot_shapes(
+        &self,
+        model: &kinematics::UrModel,
+        gripper_width_m: f64,
+    ) -> geometry::RobotShapes {
+        let frames = model.base_from_dh_frames(&self.arm_q());
+        let world_from_tool0 = self.world_from_tool0();
+        let q_driver = self.driver_for_width(gripper_width_m);
+        let mut parts = Vec::new();
+        for part in &self.robot_parts {
+            let Some(collider) = self.world.colliders.get(part.collider) else {
+                continue;
+            };
+            let world_from_body = match &part.finger {
+                Some(f) => {
+                    let q = f.multiplier * q_driver + f.offset;
+                    let motion = if f.prismatic {
+                        Isometry3::from_parts(
+                            Translation3::from(f.axis * q),
+                            UnitQuaternion::identity(),
+                        )
+                    } else {
+                        Isometry3::from_parts(
+                            Translation3::identity(),
+                            UnitQuaternion::from_scaled_axis(f.axis.normalize() * q),
+                        )
+                    };
+                    world_from_tool0 * f.tool0_from_link_at_zero * motion
+                }
+                None => self.body_pose(part.body),
+            };
+            let world_from_frame = self.world_from_base * frames[part.frame];
+            let body_from_collider = collider
+                .position_wrt_parent()
+                .map(iso_from_pose)
+                .unwrap_or_else(Isometry3::identity);
+            let frame_from_collider =
+                world_from_frame.inverse() * world_from_body * body_from_collider;
+            for (collider_from_shape, shape) in
+                crate::snapshot::describe_collider(collider.shape(), true)
+            {
+                parts.push(geometry::RobotPart {
+                    link: part.link.clone(),
+                    kind: if part.finger.is_some() {
+                        geometry::PartKind::Finger
+                    } else {
+                        geometry::PartKind::Link
+                    },
+                    frame: part.frame,
+                    frame_from_part: frame_from_collider * collider_from_shape,
+                    solid: geometry::Solid::new(&shape),
+                });
+            }
+        }
+        geometry::RobotShapes {
+            parts,
+            gripper_width_m,
+        }
+    }
+
     /// What the loader tolerated or ignored (for the report).
     pub fn warnings(&self) -> &[String] {
         &self.warnings
@@ -1162,6 +1435,15 @@ impl Cell {
     pub fn gravity_m_s2(&self) -> Vector3<f64> {
         na_from_vector(self.world.gravity)
     }
+}
+
+/// A unit vector orthogonal to the unit vector `n`: Duff et al., "Building an Orthonormal
+/// Basis, Revisited" (JCGT 6(1), 2017), the construction rapier uses for contact tangents.
+fn orthonormal_vector(n: &Vector3<f64>) -> Vector3<f64> {
+    let sign = 1.0f64.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    Vector3::new(b, sign + n.y * n.y * a, -n.y)
 }
 
 /// FNV-1a, 64 bit: a tiny, stable hash (std's hasher is not guaranteed stable across releases).

@@ -47,11 +47,20 @@ impl Plant for Cell {
         Cell::pad_contacts(self)
     }
 
-    fn robot_table_contacts(&self) -> Vec<String> {
-        Cell::robot_table_contacts(self)
-            .into_iter()
-            .map(|(body, table)| format!("{body} touches {table}"))
-            .collect()
+    fn contacts(&self) -> Vec<control::Contact> {
+        Cell::contacts(self)
+    }
+
+    fn robot_contact_forces(&self) -> Option<Vec<control::ContactForce>> {
+        Some(Cell::robot_contact_forces(self))
+    }
+
+    fn robot_shapes(
+        &self,
+        model: &kinematics::UrModel,
+        gripper_width_m: f64,
+    ) -> Option<geometry::RobotShapes> {
+        Some(Cell::robot_shapes(self, model, gripper_width_m))
     }
 
     fn world_from_base(&self) -> Isometry3<f64> {

@@ -25,35 +25,7 @@ pub const PAD_RGB: [f64; 3] = [0.18, 0.18, 0.20];
 pub const UNKNOWN_CUBE_RGB: [f64; 3] = [0.5, 0.5, 0.5];
 
 /// The geometry of one collision shape, in its own frame ([`ShapeInfo::body_from_shape`]).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    /// A box centred on the frame's origin, edges along its axes.
-    Cuboid {
-        /// Half the edge lengths along x, y, z, m.
-        half_extents_m: [f64; 3],
-    },
-    /// A cylinder centred on the frame's origin, its axis along the frame's z (as in URDF).
-    Cylinder {
-        /// Radius, m.
-        radius_m: f64,
-        /// Half the length along z, m.
-        half_height_m: f64,
-    },
-    /// A sphere centred on the frame's origin.
-    Ball {
-        /// Radius, m.
-        radius_m: f64,
-    },
-    /// The points within `radius_m` of the segment from `a_m` to `b_m`.
-    Capsule {
-        /// One end of the segment, m.
-        a_m: [f64; 3],
-        /// The other end, m.
-        b_m: [f64; 3],
-        /// Radius, m.
-        radius_m: f64,
-    },
-}
+pub use geometry::Shape;
 
 /// One body of the world: a link, a table, a cube or the floor.
 #[derive(Clone, Debug, PartialEq)]
@@ -159,16 +131,7 @@ impl Cell {
                     shape,
                 });
             };
-            if let Some(compound) = collider.shape().as_compound() {
-                for (collider_from_part, part) in compound.shapes() {
-                    let (part_from_shape, shape) = describe(part.as_ref());
-                    push(
-                        body_from_collider * iso_from_pose(collider_from_part) * part_from_shape,
-                        shape,
-                    );
-                }
-            } else {
-                let (collider_from_shape, shape) = describe(collider.shape());
+            for (collider_from_shape, shape) in describe_collider(collider.shape(), false) {
                 push(body_from_collider * collider_from_shape, shape);
             }
         }
@@ -204,8 +167,30 @@ fn color_of(
     }
 }
 
+/// A collider's shape as [`Shape`]s, each with the pose of its frame in the collider's frame
+/// (a compound gives one per part). With `hulls`, a shape without a simple form (a mesh, a
+/// convex polyhedron) is given as the convex hull of its vertices; otherwise as its bounding
+/// box (what the replay draws).
+pub(crate) fn describe_collider(
+    shape: &dyn ParryShape,
+    hulls: bool,
+) -> Vec<(Isometry3<f64>, Shape)> {
+    if let Some(compound) = shape.as_compound() {
+        compound
+            .shapes()
+            .iter()
+            .map(|(collider_from_part, part)| {
+                let (part_from_shape, shape) = describe(part.as_ref(), hulls);
+                (iso_from_pose(collider_from_part) * part_from_shape, shape)
+            })
+            .collect()
+    } else {
+        vec![describe(shape, hulls)]
+    }
+}
+
 /// A parry shape as a [`Shape`] and the pose of its frame in the shape's own frame.
-fn describe(shape: &dyn ParryShape) -> (Isometry3<f64>, Shape) {
+fn describe(shape: &dyn ParryShape, hulls: bool) -> (Isometry3<f64>, Shape) {
     let v = |p: rapier3d::math::Vector| {
         let p = na_from_vector(p);
         [p.x, p.y, p.z]
@@ -247,6 +232,18 @@ fn describe(shape: &dyn ParryShape) -> (Isometry3<f64>, Shape) {
                 radius_m: f64::from(capsule.radius),
             },
         );
+    }
+    if hulls {
+        let points: Option<Vec<[f64; 3]>> = if let Some(mesh) = shape.as_trimesh() {
+            Some(mesh.vertices().iter().map(|p| v(*p)).collect())
+        } else {
+            shape
+                .as_convex_polyhedron()
+                .map(|hull| hull.points().iter().map(|p| v(*p)).collect())
+        };
+        if let Some(points_m) = points {
+            return (Isometry3::identity(), Shape::ConvexHull { points_m });
+        }
     }
     let aabb = shape.compute_local_aabb();
     let center = (na_from_vector(aabb.mins) + na_from_vector(aabb.maxs)) / 2.0;

@@ -1,0 +1,84 @@
+//! The robot's collision shapes, each riding on one kinematic frame.
+
+use nalgebra::Isometry3;
+
+use crate::shape::Solid;
+
+/// What a robot part is, for the rules of which contacts a motion may make.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PartKind {
+    /// An arm link or the gripper's body: it must touch nothing.
+    Link,
+    /// A finger (pad and finger bar): it may touch the cube it grasps, and only that.
+    Finger,
+}
+
+/// One collision shape of the robot.
+#[derive(Clone, Debug)]
+pub struct RobotPart {
+    /// The URDF link it belongs to (`forearm_link`, `rg2_left_finger`).
+    pub link: String,
+    /// Link or finger.
+    pub kind: PartKind,
+    /// The kinematic frame it rides on: 0 the arm's base (it never moves), `i` in 1..=6 the
+    /// frame that joint `i` turns (the DH frame `i`; 6 is `tool0`, which the gripper rides on).
+    pub frame: usize,
+    /// The shape's pose in that frame. For a finger, at the width of
+    /// [`RobotShapes::gripper_width_m`].
+    pub frame_from_part: Isometry3<f64>,
+    /// The shape.
+    pub solid: Solid,
+}
+
+/// Every collision shape of a robot, with the fingers at one gripper width.
+#[derive(Clone, Debug, Default)]
+pub struct RobotShapes {
+    /// The parts.
+    pub parts: Vec<RobotPart>,
+    /// The width between the pads the fingers are placed at, m.
+    pub gripper_width_m: f64,
+}
+
+impl RobotShapes {
+    /// The largest distance from frame `frame`'s origin of any point of the parts riding on it
+    /// (through their bounding spheres), m.
+    pub fn part_extent_m(&self, frame: usize) -> f64 {
+        self.parts
+            .iter()
+            .filter(|p| p.frame == frame)
+            .map(|p| {
+                let (c, r) = p.solid.bounding_sphere();
+                (p.frame_from_part * c).coords.norm() + r
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Upper bounds `rho[i]` (i = 0..6 for joints 1..6) of the distance from joint `i + 1`'s
+    /// axis of any point of the robot beyond it, from the seven frames of one configuration
+    /// (`frames[0]` the base .. `frames[6]` tool0) and `extra_m`, the extent of what the
+    /// tool carries beyond `tool0` (a held cube: the distance of its far corner from tool0).
+    ///
+    /// The bound is the chain's link lengths (distances between consecutive frame origins,
+    /// which no joint changes) plus each later frame's part extent: a joint-space step `dq`
+    /// moves no point of the robot farther than `sum(rho[i] * |dq[i]|)`.
+    pub fn reach_bounds_m(&self, frames: &[Isometry3<f64>; 7], extra_m: f64) -> [f64; 6] {
+        let mut rho = [0.0; 6];
+        for (joint, slot) in rho.iter_mut().enumerate() {
+            // Joint `joint + 1` turns frame `joint + 1` about an axis through frame `joint`'s
+            // origin (DH: z of frame `joint`).
+            let mut worst: f64 = 0.0;
+            let mut chain = 0.0;
+            for frame in joint + 1..=6 {
+                chain += (frames[frame].translation.vector - frames[frame - 1].translation.vector)
+                    .norm();
+                let mut extent = self.part_extent_m(frame);
+                if frame == 6 {
+                    extent = extent.max(extra_m);
+                }
+                worst = worst.max(chain + extent);
+            }
+            *slot = worst;
+        }
+        rho
+    }
+}

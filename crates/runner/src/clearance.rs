@@ -1,0 +1,347 @@
+//! Collision checks of planned paths: the robot's shapes (and the cube it holds) swept along
+//! a joint-space path against the cell's tables, floor and cubes.
+//!
+//! A path is a polyline in joint space (a joint move's waypoints, a line's dense joint
+//! samples). It is checked by conservative advancement: at a configuration the smallest
+//! distance `d` between any checked pair is measured, and since a joint step `dq` moves no
+//! point of the robot farther than `sum(rho[i] |dq[i]|)` ([`geometry::RobotShapes::reach_bounds_m`]),
+//! the path can advance by that much of `d - clearance` before it must be measured again.
+//! Nothing between two measurements can come closer than the clearance, so the check is a
+//! true sweep, not a sampling.
+
+use std::collections::BTreeSet;
+
+use control::{BodyRef, Joints};
+use geometry::{PartKind, RobotShapes, Shape, Solid};
+use kinematics::UrModel;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use scene::Scene;
+
+/// Farther than this, a pair's distance is not measured exactly (its bounding spheres do).
+const FAR_M: f64 = 0.5;
+/// A path is measured again at most this far along the displacement bound, m, however much
+/// room there is (keeps the bound's slack from skipping a whole move).
+const MAX_ADVANCE_M: f64 = 0.05;
+/// Densification of joint paths: no interval's displacement bound exceeds this, m.
+const KNOT_SPACING_M: f64 = 0.002;
+/// A path this long (in displacement bound) is refused rather than checked, m.
+const MAX_PATH_BOUND_M: f64 = 200.0;
+
+/// One thing in the cell a plan must keep clear of.
+#[derive(Clone, Debug)]
+pub(crate) struct Obstacle {
+    pub body: BodyRef,
+    pub world_from_obstacle: Isometry3<f64>,
+    pub solid: Solid,
+}
+
+/// The cell as the planner sees it: tables, floor, and every cube where perception says it
+/// is (grown by perception's uncertainty).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct World {
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl World {
+    /// Tables and floor of `scene`, and `cubes` (name, pose) grown by `uncertainty_m`.
+    pub fn new(
+        scene: &Scene,
+        cubes: &std::collections::BTreeMap<String, Isometry3<f64>>,
+        uncertainty_m: f64,
+    ) -> World {
+        let mut obstacles = vec![Obstacle {
+            body: BodyRef::Floor,
+            world_from_obstacle: Isometry3::translation(0.0, 0.0, -0.05),
+            solid: Solid::new(&Shape::Cuboid {
+                half_extents_m: [10.0, 10.0, 0.05],
+            }),
+        }];
+        for (name, table) in &scene.tables {
+            obstacles.push(Obstacle {
+                body: BodyRef::Table(name.clone()),
+                world_from_obstacle: Isometry3::translation(
+                    table.center_m[0],
+                    table.center_m[1],
+                    table.top_z_m / 2.0,
+                ),
+                solid: Solid::new(&Shape::Cuboid {
+                    half_extents_m: [
+                        table.size_m[0] / 2.0,
+                        table.size_m[1] / 2.0,
+                        table.top_z_m / 2.0,
+                    ],
+                }),
+            });
+        }
+        for (name, pose) in cubes {
+            let Some(cube) = scene.cubes.get(name) else {
+                continue;
+            };
+            obstacles.push(Obstacle {
+                body: BodyRef::Cube(name.clone()),
+                world_from_obstacle: *pose,
+                solid: Solid::new(&cube_shape(cube.size_m).grown(uncertainty_m)),
+            });
+        }
+        World { obstacles }
+    }
+
+    /// Moves (or adds) cube `name` to `pose`.
+    pub fn set_cube(&mut self, scene: &Scene, name: &str, pose: Isometry3<f64>) {
+        let body = BodyRef::Cube(name.to_string());
+        if let Some(o) = self.obstacles.iter_mut().find(|o| o.body == body) {
+            o.world_from_obstacle = pose;
+        } else if let Some(cube) = scene.cubes.get(name) {
+            self.obstacles.push(Obstacle {
+                body,
+                world_from_obstacle: pose,
+                solid: Solid::new(&cube_shape(cube.size_m)),
+            });
+        }
+    }
+}
+
+/// A cube of edge `size_m` centred on its frame.
+pub(crate) fn cube_shape(size_m: f64) -> Shape {
+    Shape::Cuboid {
+        half_extents_m: [size_m / 2.0; 3],
+    }
+}
+
+/// The robot's shapes at one gripper width, with their motion bounds.
+#[derive(Clone, Debug)]
+pub(crate) struct RobotGeometry {
+    pub shapes: RobotShapes,
+}
+
+/// A cube carried in the hand, for the check.
+#[derive(Clone, Debug)]
+pub(crate) struct Carried {
+    pub name: String,
+    pub tcp_from_cube: Isometry3<f64>,
+    pub solid: Solid,
+}
+
+/// Which contacts a path may make.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Allowed {
+    /// Bodies the fingers may touch (the cube being grasped).
+    pub fingers: BTreeSet<BodyRef>,
+    /// Bodies the carried cube may touch (its support at the start of a lift, at the end of a
+    /// place).
+    pub carried: BTreeSet<BodyRef>,
+    /// Bodies frame-1 parts (the shoulder, which only turns about the vertical) may touch:
+    /// the table the robot stands on.
+    pub shoulder: BTreeSet<BodyRef>,
+}
+
+/// Why a path is not clear: the first place where a pair comes closer than the clearance.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Blocked {
+    /// The robot part (link name) or `cube NAME` for the carried cube.
+    pub part: String,
+    /// What it would hit.
+    pub body: BodyRef,
+    /// Their distance there, m (0: overlapping).
+    pub distance_m: f64,
+    /// Fraction of the path (0 start, 1 end) where it happens.
+    pub at_fraction: f64,
+}
+
+impl std::fmt::Display for Blocked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.distance_m <= 0.0 {
+            write!(
+                f,
+                "{} would hit {} at {:.0} % of the move",
+                self.part,
+                self.body,
+                self.at_fraction * 100.0
+            )
+        } else {
+            write!(
+                f,
+                "{} would pass {:.1} mm from {} at {:.0} % of the move",
+                self.part,
+                self.distance_m * 1e3,
+                self.body,
+                self.at_fraction * 100.0
+            )
+        }
+    }
+}
+
+/// What a checked path came closest to.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Clear {
+    /// The smallest distance measured, m.
+    pub min_distance_m: f64,
+    /// Between what (`part` and body).
+    pub closest: String,
+}
+
+/// Checks clearances for one robot model in one world.
+pub(crate) struct Checker<'a> {
+    pub model: &'a UrModel,
+    pub world_from_base: Isometry3<f64>,
+    pub world: &'a World,
+}
+
+impl Checker<'_> {
+    /// The displacement bound per radian of each joint, for `robot` carrying `carried`.
+    fn rho(&self, robot: &RobotGeometry, carried: Option<&Carried>, q: &Joints) -> [f64; 6] {
+        let frames = self.model.base_from_dh_frames(q);
+        let extra = carried.map_or(0.0, |c| {
+            let (center, radius) = c.solid.bounding_sphere();
+            let tool0_from_center = self.model.tool0_from_tcp * c.tcp_from_cube * center;
+            tool0_from_center.coords.norm() + radius
+        });
+        robot.shapes.reach_bounds_m(&frames, extra)
+    }
+
+    /// The smallest distance between a checked pair at `q`, and the pair; stops measuring a
+    /// pair exactly once it is farther than the best so far (or [`FAR_M`]).
+    fn nearest(
+        &self,
+        robot: &RobotGeometry,
+        carried: Option<&Carried>,
+        allowed: &Allowed,
+        q: &Joints,
+    ) -> (f64, String, BodyRef) {
+        let frames = self.model.base_from_dh_frames(q);
+        let world_from_frames: Vec<Isometry3<f64>> =
+            frames.iter().map(|f| self.world_from_base * f).collect();
+        let mut best = (FAR_M, String::new(), BodyRef::Floor);
+        for part in &robot.shapes.parts {
+            let world_from_part = world_from_frames[part.frame] * part.frame_from_part;
+            for o in &self.world.obstacles {
+                if part.kind == PartKind::Finger && allowed.fingers.contains(&o.body) {
+                    continue;
+                }
+                if part.frame == 1 && allowed.shoulder.contains(&o.body) {
+                    continue;
+                }
+                if carried.is_some_and(|c| o.body == BodyRef::Cube(c.name.clone())) {
+                    continue; // the carried cube is in the hand, not in the world
+                }
+                let d = geometry::distance_at_least(
+                    &world_from_part,
+                    &part.solid,
+                    &o.world_from_obstacle,
+                    &o.solid,
+                    best.0,
+                );
+                if d < best.0 {
+                    best = (d, part.link.clone(), o.body.clone());
+                }
+            }
+        }
+        if let Some(c) = carried {
+            let world_from_cube =
+                world_from_frames[6] * self.model.tool0_from_tcp * c.tcp_from_cube;
+            for o in &self.world.obstacles {
+                if o.body == BodyRef::Cube(c.name.clone()) || allowed.carried.contains(&o.body) {
+                    continue;
+                }
+                let d = geometry::distance_at_least(
+                    &world_from_cube,
+                    &c.solid,
+                    &o.world_from_obstacle,
+                    &o.solid,
+                    best.0,
+                );
+                if d < best.0 {
+                    best = (d, format!("the held cube {}", c.name), o.body.clone());
+                }
+            }
+        }
+        best
+    }
+
+    /// Checks the joint-space polyline `path` (at least one configuration) for `robot`
+    /// carrying `carried`, keeping every pair not in `allowed` at least `clearance_m` apart.
+    pub fn check(
+        &self,
+        path: &[Joints],
+        robot: &RobotGeometry,
+        carried: Option<&Carried>,
+        allowed: &Allowed,
+        clearance_m: f64,
+    ) -> Result<Clear, Blocked> {
+        let Some(first) = path.first() else {
+            return Ok(Clear {
+                min_distance_m: FAR_M,
+                closest: String::new(),
+            });
+        };
+        let rho = self.rho(robot, carried, first);
+        let bound =
+            |a: &Joints, b: &Joints| -> f64 { (0..6).map(|i| rho[i] * (b[i] - a[i]).abs()).sum() };
+        // Dense knots with their cumulative displacement bound.
+        let mut knots: Vec<Joints> = vec![*first];
+        let mut along: Vec<f64> = vec![0.0];
+        for pair in path.windows(2) {
+            let b = bound(&pair[0], &pair[1]);
+            if !(b.is_finite() && along.last().copied().unwrap_or(0.0) + b <= MAX_PATH_BOUND_M) {
+                return Err(Blocked {
+                    part: "the path".into(),
+                    body: BodyRef::Floor,
+                    distance_m: 0.0,
+                    at_fraction: 0.0,
+                });
+            }
+            let pieces = (b / KNOT_SPACING_M).ceil().max(1.0) as usize;
+            for k in 1..=pieces {
+                let s = k as f64 / pieces as f64;
+                knots.push(std::array::from_fn(|i| {
+                    pair[0][i] + (pair[1][i] - pair[0][i]) * s
+                }));
+                along.push(along.last().copied().unwrap_or(0.0) + b / pieces as f64);
+            }
+        }
+        let total = along.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+        let mut best = Clear {
+            min_distance_m: FAR_M,
+            closest: String::new(),
+        };
+        let mut k = 0;
+        loop {
+            let (d, part, body) = self.nearest(robot, carried, allowed, &knots[k]);
+            if d < best.min_distance_m {
+                best = Clear {
+                    min_distance_m: d,
+                    closest: format!("{part} and {body}"),
+                };
+            }
+            if d < clearance_m {
+                return Err(Blocked {
+                    part,
+                    body,
+                    distance_m: d,
+                    at_fraction: along[k] / total,
+                });
+            }
+            if k + 1 == knots.len() {
+                return Ok(best);
+            }
+            let room = (d - clearance_m).min(MAX_ADVANCE_M);
+            // The farthest knot the room reaches (at least the next one: knots are at most
+            // KNOT_SPACING_M of bound apart, so that much is the check's resolution).
+            let mut next = k + 1;
+            while next + 1 < knots.len() && along[next + 1] - along[k] <= room {
+                next += 1;
+            }
+            k = next;
+        }
+    }
+}
+
+/// A TCP pointing straight down (z = -world z) with its x axis at `yaw_rad` about world z,
+/// at `position`.
+pub(crate) fn tcp_down(position: Vector3<f64>, yaw_rad: f64) -> Isometry3<f64> {
+    let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    Isometry3::from_parts(
+        Translation3::from(position),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad) * down,
+    )
+}

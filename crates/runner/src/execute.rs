@@ -1,0 +1,756 @@
+//! Execution: a task's plan driven through the servo on the plant, step by step, with the
+//! watch after every step, and the in-hand re-measurements that refine the place.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use control::{
+    ArmCommand, BodyRef, CartesianMove, GraspState, GripperCommand, GripperMonitor,
+    GripperMonitorOptions, JointMove, JointSample, JointServo, JointSpeedLimits, Perception,
+    PerceptionOptions, Plant, PlantError, Trajectory,
+};
+use geometry::Solid;
+use kinematics::{Joints, UrModel};
+use nalgebra::{Isometry3, Vector3};
+use scene::{Place, Scene, Task};
+
+use crate::clearance::{Allowed, Carried, RobotGeometry, World, cube_shape};
+use crate::plan::{
+    CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planned, Planner, place_target, yaw_of,
+};
+use crate::report::{Failure, FailureKind, GraspReport, TaskReport, TaskStatus};
+use crate::watch::{Finding, Held, Released, Watch};
+use crate::{MissionError, RunOptions};
+
+/// Time the fingers squeeze before the lift, so the grip is fully built, s.
+pub const GRIP_SETTLE_S: f64 = 0.3;
+/// Time the arm holds still after a trajectory ends before the next one starts, s.
+pub const MOVE_SETTLE_S: f64 = 0.15;
+/// Longest the gripper may take to open or close before the task times out, s.
+pub const GRIPPER_TIMEOUT_S: f64 = 5.0;
+/// A move whose joints end farther than this from its goal did not arrive, rad.
+pub const ARRIVAL_TOLERANCE_RAD: f64 = 0.005;
+
+/// A task stopped early: a failure to report, or an error that ends the run.
+pub(crate) enum Stop {
+    Failed(Failure),
+    Error(MissionError),
+}
+
+impl From<PlantError> for Stop {
+    fn from(e: PlantError) -> Self {
+        Stop::Error(MissionError::Plant(e))
+    }
+}
+
+/// The execution state of one mission.
+pub(crate) struct Exec<'a, P: Plant> {
+    pub plant: &'a mut P,
+    pub scene: &'a Scene,
+    pub planner: Planner<'a>,
+    servo: JointServo,
+    perception: Perception,
+    monitor: GripperMonitor,
+    gripper: GripperCommand,
+    /// The desired joint state the servo tracks.
+    hold: JointSample,
+    pub watch: Watch,
+    /// Set once the arm stopped on a failure: it holds where it stopped.
+    stopped: bool,
+    /// Failures seen that did not stop the task (a released cube that fell), for its end.
+    pub pending: Vec<Failure>,
+    pub task_deadline_s: f64,
+    pub mission_deadline_s: f64,
+    /// The current task, 1-based (0 before the first).
+    pub task: usize,
+    pub t0_s: f64,
+    pub steps: u64,
+}
+
+impl<'a, P: Plant> Exec<'a, P> {
+    pub fn new(
+        plant: &'a mut P,
+        scene: &'a Scene,
+        model: &'a UrModel,
+        options: &RunOptions,
+    ) -> Self {
+        let q = plant.arm_q();
+        let t0_s = plant.time_s();
+        let gripper = GripperCommand {
+            width_m: scene.gripper.open_width_m,
+            force_n: scene.gripper.force_n,
+            speed_m_s: scene.gripper.speed_m_s,
+        };
+        plant.command_gripper(&gripper);
+        let open = plant
+            .robot_shapes(model, scene.gripper.open_width_m)
+            .map(|shapes| RobotGeometry { shapes });
+        let mut closed = BTreeMap::new();
+        if open.is_some() {
+            for (name, cube) in &scene.cubes {
+                if let Some(shapes) = plant.robot_shapes(model, cube.size_m) {
+                    closed.insert(name.clone(), RobotGeometry { shapes });
+                }
+            }
+        }
+        let p = &scene.perception;
+        let largest = scene.cubes.values().map(|c| c.size_m).fold(0.0, f64::max);
+        let uncertainty_m = 3.0 * (p.position_noise_m + p.yaw_noise_rad * largest / 2.0);
+        let planner = Planner {
+            model,
+            scene,
+            world_from_base: plant.world_from_base(),
+            open,
+            closed,
+            uncertainty_m,
+        };
+        Self {
+            plant,
+            scene,
+            planner,
+            servo: JointServo::default(),
+            perception: Perception::new(PerceptionOptions {
+                position_noise_m: scene.perception.position_noise_m,
+                yaw_noise_rad: scene.perception.yaw_noise_rad,
+                seed: options.seed,
+            }),
+            monitor: GripperMonitor::new(GripperMonitorOptions::default()),
+            gripper,
+            hold: JointSample::at_rest(q),
+            watch: Watch::new(scene),
+            stopped: false,
+            pending: Vec::new(),
+            task_deadline_s: f64::INFINITY,
+            mission_deadline_s: t0_s + scene.limits.mission_timeout_s,
+            task: 0,
+            t0_s,
+            steps: 0,
+        }
+    }
+
+    pub fn now(&self) -> f64 {
+        self.plant.time_s() - self.t0_s
+    }
+
+    /// The arm's commanded (not measured) joint positions at rest.
+    pub fn hold_q(&self) -> Joints {
+        self.hold.q
+    }
+
+    pub fn failure(
+        &self,
+        kind: FailureKind,
+        cube: Option<&str>,
+        detail: impl Into<String>,
+    ) -> Failure {
+        Failure {
+            kind,
+            cube: cube.map(str::to_string),
+            task: (self.task > 0).then_some(self.task),
+            time_s: self.now(),
+            detail: detail.into(),
+        }
+    }
+
+    fn fail(&self, kind: FailureKind, cube: Option<&str>, detail: impl Into<String>) -> Stop {
+        Stop::Failed(self.failure(kind, cube, detail))
+    }
+
+    fn found(&mut self, f: Finding) -> Stop {
+        self.stop_arm();
+        Stop::Failed(self.failure(f.kind, f.cube.as_deref(), f.detail))
+    }
+
+    /// The arm stops where it is and holds there (a UR's protective stop).
+    fn stop_arm(&mut self) {
+        self.stopped = true;
+        self.hold = JointSample::at_rest(self.plant.arm_q());
+    }
+
+    /// Where every cube of the scene is now (ground truth: for the watch and the judge).
+    pub fn cube_poses(&self) -> BTreeMap<String, Isometry3<f64>> {
+        self.scene
+            .cubes
+            .keys()
+            .filter_map(|n| Some((n.clone(), self.plant.cube_pose(n)?)))
+            .collect()
+    }
+
+    /// The controller's view of every cube (through the perception model).
+    pub fn observed_poses(&mut self) -> Result<BTreeMap<String, Isometry3<f64>>, Stop> {
+        let names: Vec<String> = self.scene.cubes.keys().cloned().collect();
+        let mut out = BTreeMap::new();
+        for name in names {
+            let pose = self.observe(&name)?;
+            out.insert(name, pose);
+        }
+        Ok(out)
+    }
+
+    fn cube_size(&self, name: &str) -> f64 {
+        self.scene.cubes.get(name).map_or(0.05, |c| c.size_m)
+    }
+
+    /// The controller's view of a cube (through the perception model).
+    fn observe(&mut self, name: &str) -> Result<Isometry3<f64>, Stop> {
+        let truth = self
+            .plant
+            .cube_pose(name)
+            .ok_or_else(|| Stop::Error(MissionError::UnknownCube(name.to_string())))?;
+        let size = self.cube_size(name);
+        Ok(self.perception.observe_pose(&truth, size).world_from_cube)
+    }
+
+    fn world_from_tcp(&self, q: &Joints) -> Isometry3<f64> {
+        self.planner.world_from_tcp(q)
+    }
+
+    fn phase(&mut self, phase: Phase) {
+        self.watch.phase = Some(phase);
+        tracing::debug!(
+            task = self.task,
+            phase = phase.as_str(),
+            t = self.now(),
+            "phase"
+        );
+        self.plant.phase(self.task, phase.as_str());
+    }
+
+    fn plan_failed(&self, e: PlanFailure, cube: &str) -> Stop {
+        self.fail(e.kind, Some(cube), e.detail)
+    }
+
+    /// Runs one task: plans it from what perception sees now, then executes the plan.
+    pub fn run_task(
+        &mut self,
+        index: usize,
+        task: &Task,
+        report: &mut TaskReport,
+    ) -> Result<(), Stop> {
+        let name = task.cube.as_str();
+        self.task = index;
+        self.watch.task_cube = Some(name.to_string());
+        self.watch.watched = self.cube_poses();
+        self.watch.place_support = None;
+        let seen = self.observed_poses()?;
+        let planned = self
+            .planner
+            .plan_task(task, &seen, &self.hold.q)
+            .map_err(|e| self.plan_failed(e, name))?;
+        report.plan = Some(planned.to_plan(index, name));
+
+        // Approach above the cube, opening; descend; close.
+        self.phase(Phase::Approach);
+        self.open(self.scene.gripper.open_width_m);
+        self.follow_path(&planned.pick.approach)?;
+        self.wait_gripper(false, name)?;
+        self.phase(Phase::Descend);
+        self.follow_line(&planned.pick.descend)?;
+        self.phase(Phase::Close);
+        self.close(name)?;
+        self.grip(name, report)?;
+
+        // Lift, then re-measure the cube in the hand and re-plan the place with it.
+        self.phase(Phase::Lift);
+        self.follow_line(&planned.pick.lift)?;
+        let place = self.replan_place(task, &planned)?;
+        self.phase(Phase::Carry);
+        self.follow_path(&place.carry)?;
+
+        // Final descent, with the target re-read (the cube beneath may have moved) and the
+        // cube re-measured in the hand.
+        let line = self.final_place(task)?;
+        self.watch.place_support = Some(target_support(task));
+        self.phase(Phase::Place);
+        self.follow_line(&line)?;
+
+        // Release and retreat.
+        self.phase(Phase::Release);
+        self.release(name, task, report);
+        self.open(self.scene.gripper.open_width_m);
+        self.wait_gripper(false, name)?;
+        self.phase(Phase::Retreat);
+        // Straight up from where the place ended, to the planned retreat height.
+        let mut up = self.world_from_tcp(&self.hold.q);
+        let planned_up = self.planner.world_from_base * place.retreat.base_from_tcp_goal();
+        up.translation.vector.z = up.translation.vector.z.max(planned_up.translation.vector.z);
+        let retreat = CartesianMove::plan(
+            self.planner.model,
+            self.hold.q,
+            self.planner.world_from_base.inverse() * up,
+            self.scene.motion.cartesian_speed_m_s,
+            CARTESIAN_ACCEL_M_S2,
+        )
+        .map_err(|e| {
+            self.fail(
+                FailureKind::SingularPath,
+                Some(name),
+                format!("the retreat: {e}"),
+            )
+        })?;
+        self.follow_line(&retreat)?;
+        report.status = TaskStatus::Done;
+        self.watch.task_cube = None;
+        Ok(())
+    }
+
+    /// The grip is made: the watch takes the cube's true pose in the hand as its reference.
+    fn grip(&mut self, name: &str, report: &mut TaskReport) -> Result<(), Stop> {
+        let q = self.plant.arm_q();
+        let world_from_tcp = self.world_from_tcp(&q);
+        let truth = self
+            .plant
+            .cube_pose(name)
+            .ok_or_else(|| Stop::Error(MissionError::UnknownCube(name.to_string())))?;
+        let me = BodyRef::Cube(name.to_string());
+        let resting_on: BTreeSet<BodyRef> = self
+            .plant
+            .contacts()
+            .into_iter()
+            .filter_map(|c| {
+                let other = if c.a == me {
+                    c.b
+                } else if c.b == me {
+                    c.a
+                } else {
+                    return None;
+                };
+                (!matches!(other, BodyRef::Link { .. })).then_some(other)
+            })
+            .collect();
+        let mass_kg = self.scene.cubes.get(name).map_or(0.1, |c| c.mass_kg);
+        let g = Vector3::from(self.scene.physics.gravity_m_s2).norm();
+        let mu = self.scene.gripper.pad_friction;
+        let bound = mass_kg * (g + CARTESIAN_ACCEL_M_S2) / (2.0 * mu);
+        let force = self.scene.gripper.force_n;
+        self.watch.watched.remove(name);
+        // A cube released earlier and gripped again is watched in the hand now.
+        if self.watch.released.as_ref().is_some_and(|r| r.cube == name) {
+            self.watch.released = None;
+        }
+        self.watch.held = Some(Held {
+            cube: name.to_string(),
+            tcp_from_cube: world_from_tcp.inverse() * truth,
+            resting_on,
+            mass_kg,
+            grasp: GraspReport {
+                force_n: force,
+                coulomb_bound_n: bound,
+                force_margin: if bound > 0.0 {
+                    force / bound
+                } else {
+                    f64::INFINITY
+                },
+                grip_width_m: self.plant.gripper_width_m(),
+                peak_friction_utilisation: Vec::new(),
+                in_hand_slip_m: 0.0,
+                in_hand_rotation_deg: 0.0,
+            },
+        });
+        report.grasp = self.watch.held.as_ref().map(|h| h.grasp.clone());
+        Ok(())
+    }
+
+    /// The cube is let go: its grasp figures are final, and the watch follows its fall.
+    fn release(&mut self, name: &str, task: &Task, report: &mut TaskReport) {
+        if let Some(held) = self.watch.held.take() {
+            report.grasp = Some(held.grasp);
+        }
+        let z = self.plant.cube_pose(name).map_or(0.0, |p| p.translation.z);
+        self.watch.released = Some(Released {
+            cube: name.to_string(),
+            release_z_m: z,
+            expected_fall_m: PLACE_GAP_M + task.release_height_m,
+            reported: false,
+        });
+    }
+
+    /// Re-plans the carry and the place with the cube as perception sees it in the hand now,
+    /// keeping the planned yaw and branch where they are still clear.
+    fn replan_place(
+        &mut self,
+        task: &Task,
+        planned: &Planned,
+    ) -> Result<crate::plan::PlacePlan, Stop> {
+        let name = task.cube.as_str();
+        let in_hand = self.observe(name)?;
+        let tcp_from_cube = self.world_from_tcp(&self.plant.arm_q()).inverse() * in_hand;
+        let mut seen = self.observed_poses()?;
+        seen.insert(name.to_string(), in_hand);
+        let target = place_target(self.scene, task, &seen);
+        let mut world = World::new(self.scene, &seen, self.planner.uncertainty_m);
+        world
+            .obstacles
+            .retain(|o| o.body != BodyRef::Cube(name.to_string()));
+        let (support, yaws) = self.place_yaws(task, planned, &seen, &tcp_from_cube, target);
+        self.planner
+            .plan_place(
+                &world,
+                name,
+                &tcp_from_cube,
+                &self.hold.q,
+                target,
+                &support,
+                &yaws,
+                task.release_height_m,
+                planned.pick.carry_z_m,
+                Some((planned.place.place_yaw_rad, planned.place.branch)),
+            )
+            .map_err(|e| self.plan_failed(e, name))
+    }
+
+    fn place_yaws(
+        &self,
+        task: &Task,
+        planned: &Planned,
+        seen: &BTreeMap<String, Isometry3<f64>>,
+        tcp_from_cube: &Isometry3<f64>,
+        target: Vector3<f64>,
+    ) -> (BodyRef, Vec<f64>) {
+        let support = target_support(task);
+        let support_yaw = match &task.place {
+            Place::OnCube { on } => seen.get(on).map(|p| yaw_of(&p.rotation)),
+            Place::Table { .. } => None,
+        };
+        let mut pick = planned.pick.clone();
+        pick.tcp_from_cube = *tcp_from_cube;
+        let start = seen
+            .get(&task.cube)
+            .copied()
+            .unwrap_or_else(Isometry3::identity);
+        let mut yaws = vec![planned.place.place_yaw_rad];
+        yaws.extend(self.planner.place_yaws(&pick, &start, target, support_yaw));
+        (support, yaws)
+    }
+
+    /// The final descent: from above the target to the release, with the target and the
+    /// cube in the hand measured again, checked for collisions.
+    fn final_place(&mut self, task: &Task) -> Result<CartesianMove, Stop> {
+        let name = task.cube.as_str();
+        let in_hand = self.observe(name)?;
+        let world_from_tcp_now = self.world_from_tcp(&self.plant.arm_q());
+        let tcp_from_cube = world_from_tcp_now.inverse() * in_hand;
+        let mut seen = self.observed_poses()?;
+        seen.insert(name.to_string(), in_hand);
+        let target = place_target(self.scene, task, &seen);
+        let release = target + Vector3::new(0.0, 0.0, PLACE_GAP_M + task.release_height_m);
+        let rotation = self.world_from_tcp(&self.hold.q).rotation;
+        let position = release - rotation * tcp_from_cube.translation.vector;
+        let goal = Isometry3::from_parts(position.into(), rotation);
+        let line = CartesianMove::plan(
+            self.planner.model,
+            self.hold.q,
+            self.planner.world_from_base.inverse() * goal,
+            self.scene.motion.cartesian_speed_m_s,
+            CARTESIAN_ACCEL_M_S2,
+        )
+        .map_err(|e| {
+            let kind = match e {
+                control::PlanError::Unreachable { .. } => FailureKind::IkUnreachable,
+                _ => FailureKind::SingularPath,
+            };
+            self.fail(kind, Some(name), format!("the place descent: {e}"))
+        })?;
+        let mut world = World::new(self.scene, &seen, self.planner.uncertainty_m);
+        world
+            .obstacles
+            .retain(|o| o.body != BodyRef::Cube(name.to_string()));
+        let mut allowed = Allowed::default();
+        allowed.carried.insert(target_support(task));
+        if let Some(table) = base_table(self.scene) {
+            allowed.shoulder.insert(BodyRef::Table(table));
+        }
+        let carried = Carried {
+            name: name.to_string(),
+            tcp_from_cube,
+            solid: Solid::new(&cube_shape(self.cube_size(name))),
+        };
+        if let Some(robot) = self.planner.closed.get(name).or(self.planner.open.as_ref()) {
+            let checker = crate::clearance::Checker {
+                model: self.planner.model,
+                world_from_base: self.planner.world_from_base,
+                world: &world,
+            };
+            checker
+                .check(
+                    line.samples_q(),
+                    robot,
+                    Some(&carried),
+                    &allowed,
+                    self.scene.motion.approach_clearance_m,
+                )
+                .map_err(|b| {
+                    self.fail(
+                        FailureKind::NoPath,
+                        Some(name),
+                        format!("the place descent: {b}"),
+                    )
+                })?;
+        }
+        Ok(line)
+    }
+
+    fn follow_path(&mut self, waypoints: &[Joints]) -> Result<(), Stop> {
+        let m = &self.scene.motion;
+        let (speed, accel) = (m.joint_speed_rad_s, m.joint_accel_rad_s2);
+        for pair in waypoints.windows(2) {
+            let traj = JointMove::new(self.hold.q, pair[1], speed, accel, &JointSpeedLimits::UR5)
+                .map_err(|e| {
+                self.fail(
+                    FailureKind::SingularPath,
+                    self.watch.task_cube.clone().as_deref(),
+                    format!("joint move: {e}"),
+                )
+            })?;
+            self.follow(&traj)?;
+        }
+        Ok(())
+    }
+
+    fn follow_line(&mut self, line: &CartesianMove) -> Result<(), Stop> {
+        // A line is planned from where the previous move was to end; the arm holds exactly
+        // there (the servo's goal), so it starts where it was planned to.
+        self.follow(line)
+    }
+
+    fn follow(&mut self, traj: &dyn Trajectory) -> Result<(), Stop> {
+        let start = self.plant.time_s();
+        let duration = traj.duration_s();
+        loop {
+            let t = self.plant.time_s() - start;
+            if t > duration + MOVE_SETTLE_S {
+                break;
+            }
+            self.hold = traj.sample(t + self.plant.dt_s());
+            self.tick()?;
+        }
+        let goal = traj.q_goal();
+        self.hold = JointSample::at_rest(goal);
+        let q = self.plant.arm_q();
+        if let Some((i, error)) = (0..6)
+            .map(|i| (i, (goal[i] - q[i]).abs()))
+            .find(|(_, e)| *e > ARRIVAL_TOLERANCE_RAD)
+        {
+            let f = Finding {
+                kind: FailureKind::Blocked,
+                cube: self.watch.held.as_ref().map(|h| h.cube.clone()),
+                detail: format!(
+                    "the move did not arrive: {} is {:.2} deg from its goal",
+                    control::JOINT_NAMES[i],
+                    error.to_degrees()
+                ),
+            };
+            return Err(self.found(f));
+        }
+        Ok(())
+    }
+
+    fn open(&mut self, width_m: f64) {
+        self.gripper = GripperCommand {
+            width_m,
+            force_n: self.scene.gripper.force_n,
+            speed_m_s: self.scene.gripper.speed_m_s,
+        };
+        self.plant.command_gripper(&self.gripper);
+        self.monitor.reset();
+    }
+
+    fn close(&mut self, cube: &str) -> Result<(), Stop> {
+        self.gripper = GripperCommand {
+            width_m: 0.0,
+            force_n: self.scene.gripper.force_n,
+            speed_m_s: self.scene.gripper.speed_m_s,
+        };
+        self.plant.command_gripper(&self.gripper);
+        self.monitor.reset();
+        self.wait_gripper(true, cube)?;
+        let until = self.plant.time_s() + GRIP_SETTLE_S;
+        while self.plant.time_s() < until {
+            self.tick()?;
+        }
+        Ok(())
+    }
+
+    /// Steps until the gripper stalls on an object (`closing`) or reaches its width.
+    fn wait_gripper(&mut self, closing: bool, cube: &str) -> Result<(), Stop> {
+        let until = self.plant.time_s() + GRIPPER_TIMEOUT_S;
+        loop {
+            let state = self.monitor.update_from_width(
+                &self.gripper,
+                self.plant.gripper_width_m(),
+                self.plant.dt_s(),
+            );
+            match (closing, state) {
+                (true, GraspState::Stalled { .. }) => return Ok(()),
+                (true, GraspState::ClosedFully) => {
+                    let w = self.plant.gripper_width_m();
+                    return Err(self.fail(
+                        FailureKind::MissedGrasp,
+                        Some(cube),
+                        format!(
+                            "the fingers closed to {:.1} mm: nothing between them",
+                            w * 1e3
+                        ),
+                    ));
+                }
+                (false, GraspState::Open) => return Ok(()),
+                (false, GraspState::Stalled { width_m }) => {
+                    return Err(self.fail(
+                        FailureKind::Blocked,
+                        Some(cube),
+                        format!(
+                            "the fingers stopped at {:.1} mm while opening",
+                            width_m * 1e3
+                        ),
+                    ));
+                }
+                _ => {}
+            }
+            if self.plant.time_s() > until {
+                return Err(self.fail(
+                    FailureKind::Timeout,
+                    Some(cube),
+                    format!("the gripper did not finish within {GRIPPER_TIMEOUT_S} s"),
+                ));
+            }
+            self.tick()?;
+        }
+    }
+
+    /// Steps for `seconds`, still watching the held and released cubes and the bystanders
+    /// (a slipping cube may fall out, a knocked stack may still fall).
+    pub fn settle(&mut self, seconds: f64) -> Result<Vec<Failure>, Stop> {
+        let until = self.plant.time_s() + seconds;
+        let mut found = Vec::new();
+        while self.plant.time_s() < until {
+            self.step_servo()?;
+            let world_from_tcp = self.world_from_tcp(&self.plant.arm_q());
+            if let Some(f) = self.watch.held_cube(&*self.plant, &world_from_tcp)
+                && f.kind == FailureKind::Drop
+            {
+                found.push(self.failure(f.kind, f.cube.as_deref(), f.detail));
+                self.watch.held = None;
+            }
+            if let Some(f) = self.watch.released_cube(&*self.plant) {
+                found.push(self.failure(f.kind, f.cube.as_deref(), f.detail));
+            }
+            self.watch.disturbances(&*self.plant);
+        }
+        Ok(found)
+    }
+
+    fn step_servo(&mut self) -> Result<(), Stop> {
+        let dt = self.plant.dt_s();
+        let q = self.plant.arm_q();
+        let command: ArmCommand = self.servo.step(&self.hold.q, &self.hold.qd, &q, dt);
+        // Never hand the plant a non-finite target (rapier's motor constraints can panic on
+        // one): it means the measured state or the plan went non-finite.
+        let finite = |j: &Joints| j.iter().all(|x| x.is_finite());
+        if !(finite(&command.q_target) && finite(&command.qd_target)) {
+            return Err(Stop::Error(MissionError::Plant(PlantError::NonFinite {
+                step: self.steps + 1,
+                body: "arm command".to_string(),
+            })));
+        }
+        self.plant.command_arm(&command);
+        self.plant.step()?;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// One control step: servo, step the plant, watch for failures.
+    fn tick(&mut self) -> Result<(), Stop> {
+        self.step_servo()?;
+        let now = self.plant.time_s();
+        if now > self.mission_deadline_s {
+            let held = self.watch.held.as_ref().map(|h| h.cube.clone());
+            return Err(self.fail(
+                FailureKind::Timeout,
+                held.as_deref(),
+                format!(
+                    "the mission exceeded {} s",
+                    self.scene.limits.mission_timeout_s
+                ),
+            ));
+        }
+        if now > self.task_deadline_s {
+            let held = self.watch.held.as_ref().map(|h| h.cube.clone());
+            return Err(self.fail(
+                FailureKind::Timeout,
+                held.as_deref(),
+                format!("the task exceeded {} s", self.scene.limits.task_timeout_s),
+            ));
+        }
+        if self.stopped {
+            return Ok(());
+        }
+        let contacts = self.plant.contacts();
+        if let Some(f) = self.watch.contacts(&contacts) {
+            return Err(self.found(f));
+        }
+        let q = self.plant.arm_q();
+        let world_from_tcp = self.world_from_tcp(&q);
+        // While the cube stands on its support between the pads (the close, the release, the
+        // start of the lift and the end of the place), the pads' forces on it are the grasp's
+        // own: rapier resolves a cube squeezed on its support (statically indeterminate) by
+        // pressing it into the support with up to about 30 N (measured on 4 cm cubes, at every
+        // solver setting tried), which the joints would read as a push. Then the protective
+        // stop counts only the arm's own contacts; otherwise (a pad landing on a cube in the
+        // descent, the held cube pushed into a stack in the place) every contact counts.
+        let grasping = matches!(self.watch.phase, Some(Phase::Close | Phase::Release))
+            || contacts.iter().any(|c| self.watch.held_cube_rests(c));
+        if let Some(mut forces) = self.plant.robot_contact_forces() {
+            if grasping {
+                forces.retain(|f| !f.finger);
+            }
+            let (model, base) = (self.planner.model, self.planner.world_from_base);
+            let felt = Watch::contact_torques_nm(model, &base, &q, &forces);
+            let cube = self
+                .watch
+                .held
+                .as_ref()
+                .map(|h| world_from_tcp * h.tcp_from_cube);
+            let expected = self
+                .watch
+                .payload_torques_nm(model, &base, &q, cube.as_ref());
+            if let Some(f) = self.watch.torques(&felt, &expected) {
+                return Err(self.found(f));
+            }
+        }
+        let dt = self.plant.dt_s();
+        if let Some(f) = self.watch.following(&self.hold.q, &q, dt) {
+            return Err(self.found(f));
+        }
+        if let Some(f) = self.watch.held_cube(&*self.plant, &world_from_tcp) {
+            return Err(self.found(f));
+        }
+        // A released cube that falls, or a bystander that moves, does not stop the arm: the
+        // task goes on and the failure is reported when it ends.
+        if let Some(f) = self.watch.released_cube(&*self.plant) {
+            let f = self.failure(f.kind, f.cube.as_deref(), f.detail);
+            self.pending.push(f);
+        }
+        self.watch.disturbances(&*self.plant);
+        Ok(())
+    }
+}
+
+/// What a task puts its cube on.
+pub(crate) fn target_support(task: &Task) -> BodyRef {
+    match &task.place {
+        Place::Table { table, .. } => BodyRef::Table(table.clone()),
+        Place::OnCube { on } => BodyRef::Cube(on.clone()),
+    }
+}
+
+/// The table the robot stands on.
+pub(crate) fn base_table(scene: &Scene) -> Option<String> {
+    let [x, y, _] = scene.robot.base_position_m;
+    scene
+        .tables
+        .iter()
+        .find(|(_, t)| {
+            (x - t.center_m[0]).abs() <= t.size_m[0] / 2.0
+                && (y - t.center_m[1]).abs() <= t.size_m[1] / 2.0
+        })
+        .map(|(name, _)| name.clone())
+}
