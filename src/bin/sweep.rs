@@ -106,6 +106,16 @@ struct RunArgs {
     #[arg(long, default_value_t = 8, requires = "find_threshold")]
     probes: usize,
 
+    /// Run N random scenes per grid point instead of the scene's cubes and missions: seed k
+    /// (0..N) generates scene k in the scene's cell (`scene::random`); sets --seeds N
+    #[arg(long, value_name = "N", conflicts_with = "seeds", value_parser = clap::value_parser!(u64).range(1..))]
+    random_scenes: Option<u64>,
+
+    /// With --random-scenes: the distribution, a TOML file of `scene::random::RandomSpec`
+    /// keys (default: the broad default distribution)
+    #[arg(long, value_name = "FILE.toml", requires = "random_scenes")]
+    random_spec: Option<PathBuf>,
+
     /// Print nothing but errors and warnings (no table, no progress bar)
     #[arg(long)]
     quiet: bool,
@@ -156,7 +166,7 @@ fn sweep(args: &RunArgs) -> Result<i32, SweepError> {
         .as_deref()
         .map(|t| ThresholdSpec::parse(t, args.probes))
         .transpose()?;
-    if params.is_empty() && threshold.is_none() {
+    if params.is_empty() && threshold.is_none() && args.random_scenes.is_none() {
         return Err(SweepError::Usage(
             "nothing to sweep: give --param KEY=VALUES or --find-threshold KEY=LO:HI".into(),
         ));
@@ -173,7 +183,19 @@ fn sweep(args: &RunArgs) -> Result<i32, SweepError> {
         set,
         missions: args.missions.clone(),
         params,
-        seeds: args.seeds,
+        seeds: args.random_scenes.unwrap_or(args.seeds),
+        random: match (&args.random_scenes, &args.random_spec) {
+            (None, _) => None,
+            (Some(_), None) => Some(String::new()),
+            (Some(_), Some(path)) => {
+                Some(
+                    std::fs::read_to_string(path).map_err(|source| SweepError::Io {
+                        path: path.clone(),
+                        source,
+                    })?,
+                )
+            }
+        },
     };
     let plan = plan(&spec, args.shard)?;
     if spec.seeds > 1 && plan.seeds_are_identical() {

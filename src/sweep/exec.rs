@@ -200,7 +200,12 @@ pub fn run_plan(
             .par_iter()
             .map(|&(p, seed)| {
                 let point = &plan.points[p];
-                let row = run_one(point.index, &point.values, &point.scene, seed);
+                let row = run_one(
+                    point.index,
+                    &point.values,
+                    &plan.scene_for(point, seed),
+                    seed,
+                );
                 done(&row);
                 row
             })

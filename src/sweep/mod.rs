@@ -134,6 +134,11 @@ pub struct SweepSpec {
     pub params: Vec<Param>,
     /// Seeds per grid point: seed `k` is `k`, for `k` in `0..seeds`.
     pub seeds: u64,
+    /// Random scenes instead of the scene's own cubes and missions: seed `k` of a point runs
+    /// `scene::random::generate(point's scene, spec, k)`. The spec's TOML text (`""`: the
+    /// default distribution); `None`: the scene as it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<String>,
 }
 
 impl SweepSpec {
@@ -167,6 +172,8 @@ pub struct Plan {
     pub points: Vec<PlannedPoint>,
     /// The base scene (base overrides, mission filter, no grid values).
     pub base: Scene,
+    /// The random-scene distribution, parsed from [`SweepSpec::random`].
+    pub random: Option<scene::random::RandomSpec>,
 }
 
 impl Plan {
@@ -175,9 +182,18 @@ impl Plan {
         self.points.len().saturating_mul(self.spec.seeds as usize)
     }
 
+    /// The scene seed `seed` of `point` runs: the point's scene, or the random scene
+    /// generated in its cell from `seed`.
+    pub fn scene_for(&self, point: &PlannedPoint, seed: u64) -> Result<Scene, String> {
+        randomized(&point.scene, self.random.as_ref(), seed)
+    }
+
     /// True when no valid point's scene has a `[perturb]` or perception noise: every seed of a point
-    /// then runs the same simulation.
+    /// then runs the same simulation (never for random scenes).
     pub fn seeds_are_identical(&self) -> bool {
+        if self.random.is_some() {
+            return false;
+        }
         let quiet = |s: &Scene| {
             s.perturb.position_m == 0.0
                 && s.perturb.yaw_rad == 0.0
@@ -192,6 +208,20 @@ impl Plan {
     }
 }
 
+/// `scene`, or with `random` the random scene generated in its cell from `seed`.
+pub(crate) fn randomized(
+    scene: &Result<Scene, String>,
+    random: Option<&scene::random::RandomSpec>,
+    seed: u64,
+) -> Result<Scene, String> {
+    let scene = scene.as_ref().map_err(String::clone)?;
+    match random {
+        None => Ok(scene.clone()),
+        Some(spec) => scene::random::generate(scene, spec, seed)
+            .map_err(|e| format!("random scene {seed}: {e}")),
+    }
+}
+
 /// Loads the scene at every grid point (all of them, so that a bad key is found whatever the
 /// shard) and keeps the points of `shard`.
 ///
@@ -202,6 +232,17 @@ impl Plan {
 pub fn plan(spec: &SweepSpec, shard: Option<Shard>) -> Result<Plan, SweepError> {
     let base = Scene::load(&spec.scene, &spec.set)?;
     let base = keep_missions(base, &spec.missions, &spec.scene)?;
+    let random = spec
+        .random
+        .as_deref()
+        .map(|text| {
+            scene::random::RandomSpec::from_toml_str(text).map_err(|e| SweepError::BadArg {
+                flag: "--random-spec",
+                arg: text.lines().next().unwrap_or_default().to_string(),
+                why: e.to_string(),
+            })
+        })
+        .transpose()?;
     let grid = spec.grid()?;
     let keys: Vec<&str> = grid.params.iter().map(|p| p.key.as_str()).collect();
     let mut fatal: Vec<String> = Vec::new();
@@ -240,6 +281,7 @@ pub fn plan(spec: &SweepSpec, shard: Option<Shard>) -> Result<Plan, SweepError> 
         shard,
         points,
         base,
+        random,
     })
 }
 
@@ -363,6 +405,7 @@ mod tests {
                 .map(|p| Param::parse(p).expect("a valid --param"))
                 .collect(),
             seeds: 2,
+            random: None,
         }
     }
 

@@ -534,6 +534,7 @@ mod tests {
                 .map(|p| Param::parse(p).expect("valid"))
                 .collect(),
             seeds: 2,
+            random: None,
         };
         Manifest::new(&spec, 0, None)
     }

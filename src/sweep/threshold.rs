@@ -240,6 +240,7 @@ pub fn find_thresholds(
                     let rows: Vec<_> = (0..seeds)
                         .into_par_iter()
                         .map(|seed| {
+                            let scene = super::randomized(&scene, plan.random.as_ref(), seed);
                             let row = run_one(point.index, &point.values, &scene, seed);
                             done(&row);
                             row
