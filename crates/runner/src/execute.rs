@@ -683,12 +683,17 @@ impl<'a, P: Plant> Exec<'a, P> {
         if self.stopped {
             return Ok(());
         }
+        let q = self.plant.arm_q();
+        let world_from_tcp = self.world_from_tcp(&q);
+        // The held cube first: one that left the hand and landed somewhere was dropped, not
+        // a held cube touching something.
+        if let Some(f) = self.watch.held_cube(&*self.plant, &world_from_tcp) {
+            return Err(self.found(f));
+        }
         let contacts = self.plant.contacts();
         if let Some(f) = self.watch.contacts(&contacts) {
             return Err(self.found(f));
         }
-        let q = self.plant.arm_q();
-        let world_from_tcp = self.world_from_tcp(&q);
         // While the cube stands on its support between the pads (the close, the release, the
         // start of the lift and the end of the place), the pads' forces on it are the grasp's
         // own: rapier resolves a cube squeezed on its support (statically indeterminate) by
@@ -718,9 +723,6 @@ impl<'a, P: Plant> Exec<'a, P> {
         }
         let dt = self.plant.dt_s();
         if let Some(f) = self.watch.following(&self.hold.q, &q, dt) {
-            return Err(self.found(f));
-        }
-        if let Some(f) = self.watch.held_cube(&*self.plant, &world_from_tcp) {
             return Err(self.found(f));
         }
         // A released cube that falls, or a bystander that moves, does not stop the arm: the
