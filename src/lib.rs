@@ -6,6 +6,7 @@
 //! It knows nothing of what the binaries do with a scene.
 
 pub mod plots;
+pub mod quality;
 pub mod record;
 pub mod replay;
 pub mod run;

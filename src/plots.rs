@@ -133,6 +133,7 @@ pub fn write_plots(recording: &Recording, dir: &Path) -> Result<Vec<PathBuf>, Pl
         Plot::TcpPath,
         Plot::Gripper,
         Plot::CubeHeights,
+        Plot::Slip,
     ] {
         let png = dir.join(format!("{}.png", plot.name()));
         let (w, h) = PLOT_SIZE_PX;
@@ -213,6 +214,7 @@ impl Marks {
                     last_task = Some((*mission, *task));
                 }
                 Event::Failure { t_s, .. } => marks.failures.push(*t_s),
+                Event::Plan { .. } => {}
             }
         }
         marks
@@ -227,6 +229,7 @@ enum Plot {
     TcpPath,
     Gripper,
     CubeHeights,
+    Slip,
 }
 
 /// The palette of the joints and pads.
@@ -269,6 +272,7 @@ impl Plot {
             Plot::TcpPath => "tcp_path",
             Plot::Gripper => "gripper",
             Plot::CubeHeights => "cube_heights",
+            Plot::Slip => "slip",
         }
     }
 
@@ -433,15 +437,17 @@ impl Plot {
                     .map(|f| f.pad_forces_n.len())
                     .max()
                     .unwrap_or(0);
+                let commanded = header.map(|h| h.grip_force_n);
                 let y = range(
                     frames
                         .iter()
                         .flat_map(|f| f.pad_forces_n.iter().copied())
-                        .chain([0.0]),
+                        .chain([0.0])
+                        .chain(commanded),
                 );
                 let mut chart = time_chart(
                     &panels[1],
-                    "normal force on each pad collider",
+                    "normal force of each pad on the cubes",
                     "[N]",
                     frames,
                     y,
@@ -457,13 +463,29 @@ impl Plot {
                             color.stroke_width(1),
                         ))
                         .map_err(err)?
-                        .label(format!("pad collider {}", p + 1))
+                        .label(pad_label(header, p))
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
                         });
                 }
+                if let Some(force) = commanded {
+                    let t_end = frames.last().map_or(1.0, |f| f.t_s);
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            [(0.0, force), (t_end, force)],
+                            6,
+                            4,
+                            BLACK.stroke_width(1),
+                        ))
+                        .map_err(err)?
+                        .label(format!("commanded grip force ({force} N)"))
+                        .legend(|(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(1))
+                        });
+                }
                 draw_legend(&mut chart)?;
             }
+            Plot::Slip => draw_slip(recording, marks, area)?,
             Plot::CubeHeights => {
                 let (title, body) = area.split_vertically(40);
                 title
@@ -504,6 +526,203 @@ impl Plot {
         }
         Ok(())
     }
+}
+
+/// `left pad (rg2_left_finger)` for pad `p`: the finger's link name from the header.
+fn pad_label(header: Option<&crate::record::Header>, p: usize) -> String {
+    let link = header.and_then(|h| h.fingers.get(p)).cloned();
+    let side = match link.as_deref() {
+        Some(l) if l.contains("left") => "left pad",
+        Some(l) if l.contains("right") => "right pad",
+        _ => "pad",
+    };
+    match link {
+        Some(l) => format!("{side} ({l})"),
+        None => format!("pad {}", p + 1),
+    }
+}
+
+/// The held cube in the pad frame over each grip (from the lift to the release), relative to
+/// where the grip made it sit, and each pad's friction against what it could give (mu N).
+fn draw_slip<DB: DrawingBackend>(
+    recording: &Recording,
+    marks: &Marks,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let frames = &recording.frames;
+    let header = recording.header.as_ref();
+    let (title, body) = area.split_vertically(40);
+    title
+        .titled(
+            "In the hand: the held cube in the pad frame, and friction against mu N",
+            (FONT, 24),
+        )
+        .map_err(err)?;
+    let panels = body.split_evenly((2, 1));
+    // Each grip: (mission, task, cube, from, to) from the phase events.
+    let mut grips: Vec<(usize, String, f64, f64)> = Vec::new();
+    let mut open: Option<(usize, usize, String, f64)> = None;
+    for event in &recording.events {
+        if let Event::Phase {
+            t_s,
+            mission,
+            task,
+            cube,
+            phase,
+            ..
+        } = event
+        {
+            match phase.as_str() {
+                "lift" => open = Some((*mission, *task, cube.clone(), *t_s)),
+                "release" | "settle" | "approach" => {
+                    if let Some((m, k, c, from)) = open.take()
+                        && (m, k) == (*mission, *task)
+                    {
+                        grips.push((m, c, from, *t_s));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    if let Some((m, _, c, from)) = open {
+        grips.push((m, c, from, frames.last().map_or(from, |f| f.t_s)));
+    }
+    let body_of =
+        |name: &str| header.and_then(|h| h.cubes.iter().find(|c| c.name == name).map(|c| c.body));
+    let pose = |a: &crate::record::PoseArray| {
+        nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(a[0], a[1], a[2]),
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                a[6], a[3], a[4], a[5],
+            )),
+        )
+    };
+    // Per grip, the cube's displacement in the pad frame since the grip, mm.
+    let mut lines: [Vec<Vec<(f64, f64)>>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for (mission, cube, from, to) in &grips {
+        let Some(body) = body_of(cube) else { continue };
+        let mut start: Option<nalgebra::Vector3<f64>> = None;
+        let mut segment: [Vec<(f64, f64)>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for f in frames
+            .iter()
+            .filter(|f| f.mission == *mission && f.t_s >= *from && f.t_s < *to)
+        {
+            let Some(Some(cube_pose)) = f.poses.get(body) else {
+                continue;
+            };
+            let in_hand = (pose(&f.tcp).inverse() * pose(cube_pose))
+                .translation
+                .vector;
+            let origin = *start.get_or_insert(in_hand);
+            let d = (in_hand - origin) * 1e3;
+            for axis in 0..3 {
+                segment[axis].push((f.t_s, d[axis]));
+            }
+        }
+        for axis in 0..3 {
+            lines[axis].push(std::mem::take(&mut segment[axis]));
+        }
+    }
+    let y = range(
+        lines
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|(_, v)| *v)
+            .chain([0.0, 0.5, -0.5]),
+    );
+    let mut chart = time_chart(
+        &panels[0],
+        "the held cube's centre in the pad (TCP) frame, from where the grip made it sit",
+        "[mm]",
+        frames,
+        y,
+        marks,
+    )?;
+    for (axis, name) in ["x (along the pads)", "y (closing)", "z (out of the flange)"]
+        .iter()
+        .enumerate()
+    {
+        let color = PALETTE[axis];
+        for (i, segment) in lines[axis].iter().enumerate() {
+            let series = chart
+                .draw_series(LineSeries::new(
+                    segment.iter().copied(),
+                    color.stroke_width(2),
+                ))
+                .map_err(err)?;
+            if i == 0 {
+                series.label(*name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                });
+            }
+        }
+    }
+    draw_legend(&mut chart)?;
+    // Friction and what it could be, during the grips.
+    let mu = header.map_or(0.0, |h| h.pad_friction);
+    let pads = frames
+        .iter()
+        .map(|f| f.pad_forces_n.len())
+        .max()
+        .unwrap_or(0);
+    let in_grip = |t: f64| grips.iter().any(|(_, _, from, to)| t >= *from && t < *to);
+    let y = range(
+        frames
+            .iter()
+            .filter(|f| in_grip(f.t_s))
+            .flat_map(|f| {
+                f.pad_friction_n
+                    .iter()
+                    .copied()
+                    .chain(f.pad_forces_n.iter().map(|n| n * mu))
+            })
+            .chain([0.0]),
+    );
+    let mut chart = time_chart(
+        &panels[1],
+        "each pad's friction |f_t| (dark) and its Coulomb limit mu N (light), during the grips",
+        "[N]",
+        frames,
+        y,
+        marks,
+    )?;
+    for p in 0..pads {
+        let color = PALETTE[(p + 3) % PALETTE.len()];
+        let points = |value: &dyn Fn(&Frame) -> f64| -> Vec<(f64, f64)> {
+            frames
+                .iter()
+                .filter(|f| in_grip(f.t_s))
+                .map(|f| (f.t_s, value(f)))
+                .collect()
+        };
+        let friction = points(&|f| f.pad_friction_n.get(p).copied().unwrap_or(0.0));
+        let limit = points(&|f| f.pad_forces_n.get(p).copied().unwrap_or(0.0) * mu);
+        chart
+            .draw_series(
+                friction
+                    .into_iter()
+                    .map(|c| Circle::new(c, 1, color.filled())),
+            )
+            .map_err(err)?
+            .label(format!("{} friction", pad_label(header, p)))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(
+                limit
+                    .into_iter()
+                    .map(|c| Circle::new(c, 1, color.mix(0.4).filled())),
+            )
+            .map_err(err)?
+            .label(format!("{} mu N", pad_label(header, p)))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.mix(0.4).stroke_width(2))
+            });
+    }
+    draw_legend(&mut chart)
 }
 
 /// A chart of something over the run's time, with the task, mission and failure marks.

@@ -86,6 +86,12 @@ pub struct Header {
     pub cubes: Vec<CubeRecord>,
     /// The scene's missions, in order.
     pub missions: Vec<MissionRecord>,
+    /// The finger links, in the order of a frame's `pad_forces_n` and `pad_friction_n`.
+    pub fingers: Vec<String>,
+    /// The commanded grip force (`gripper.force_n`), N.
+    pub grip_force_n: f64,
+    /// The pad-cube friction coefficient (`gripper.pad_friction`).
+    pub pad_friction: f64,
 }
 
 /// A body of the cell.
@@ -171,8 +177,10 @@ pub struct Frame {
     pub tcp: PoseArray,
     /// The width between the pads, m.
     pub gripper_width_m: f64,
-    /// Normal contact force on each pad, N.
+    /// Normal contact force of each pad (finger, [`Header::fingers`] order) on the cubes, N.
     pub pad_forces_n: Vec<f64>,
+    /// Magnitude of each pad's friction force on the cubes, N.
+    pub pad_friction_n: Vec<f64>,
     /// `world_from_body` of every body in [`Header::bodies`] order, `None` for fixed ones.
     pub poses: Vec<Option<PoseArray>>,
 }
@@ -209,6 +217,15 @@ pub enum Event {
         /// The phase.
         phase: String,
     },
+    /// A task's plan, computed before it moved (at the task's first phase).
+    Plan {
+        /// s since the run started.
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// The plan: every segment's phase, motion and joint waypoints.
+        plan: runner::TaskPlan,
+    },
     /// A failure the runner reported.
     Failure {
         /// s since the run started.
@@ -230,7 +247,10 @@ impl Event {
     /// When it happened, s since the run started.
     pub fn t_s(&self) -> f64 {
         match self {
-            Self::Mission { t_s, .. } | Self::Phase { t_s, .. } | Self::Failure { t_s, .. } => *t_s,
+            Self::Mission { t_s, .. }
+            | Self::Phase { t_s, .. }
+            | Self::Plan { t_s, .. }
+            | Self::Failure { t_s, .. } => *t_s,
         }
     }
 }
@@ -360,6 +380,27 @@ impl Recorder {
         if let Some(report) = report {
             for (i, mission) in report.missions.iter().enumerate() {
                 let start = self.spans.get(i).map_or(0.0, |s| s.1);
+                for task in &mission.tasks {
+                    let Some(plan) = &task.plan else { continue };
+                    // At the task's approach: where its plan starts to be executed.
+                    let at = self.events.iter().find_map(|e| match e {
+                        Event::Phase {
+                            t_s,
+                            mission: m,
+                            task: k,
+                            phase,
+                            ..
+                        } if *m == i && *k == task.task && phase == "approach" => Some(*t_s),
+                        _ => None,
+                    });
+                    if let Some(t_s) = at {
+                        self.events.push(Event::Plan {
+                            t_s,
+                            mission: i,
+                            plan: plan.clone(),
+                        });
+                    }
+                }
                 for failure in &mission.failures {
                     self.events.push(Event::Failure {
                         t_s: round_6(start + failure.time_s),
@@ -385,6 +426,7 @@ impl Recorder {
             return;
         };
         let t = cell.time_s();
+        let pads = cell.pad_contacts();
         self.frames.push(Frame {
             t_s: round_6(self.offset_s + t),
             mission,
@@ -395,7 +437,8 @@ impl Recorder {
             q_target_rad: cell.arm_targets().map(round_6),
             tcp: pose_array(&cell.world_from_tcp()),
             gripper_width_m: round_6(cell.gripper_width_m()),
-            pad_forces_n: cell.pad_forces_n().into_iter().map(round_3).collect(),
+            pad_forces_n: pads.iter().map(|p| round_3(p.normal_n)).collect(),
+            pad_friction_n: pads.iter().map(|p| round_3(p.friction_n)).collect(),
             poses: layout
                 .moving_poses(cell)
                 .iter()
@@ -536,6 +579,9 @@ fn header(scene: &Scene, seed: u64, rate_hz: f64, cell: &Cell, layout: &Layout) 
         shapes,
         cubes,
         missions,
+        fingers: cell.pad_contacts().into_iter().map(|p| p.finger).collect(),
+        grip_force_n: scene.gripper.force_n,
+        pad_friction: scene.gripper.pad_friction,
     }
 }
 

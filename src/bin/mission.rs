@@ -258,6 +258,26 @@ fn print_table(report: &RunReport) {
                 if c.ok { "ok" } else { "NO" }
             );
         }
+        for t in &m.tasks {
+            let Some(g) = &t.grasp else { continue };
+            let used: Vec<String> = g
+                .peak_friction_utilisation
+                .iter()
+                .map(|u| format!("{:.0} %", u * 100.0))
+                .collect();
+            let _ = writeln!(
+                out,
+                "  task {} {}: grip {} N = {:.1}x Coulomb's {:.2} N; pad friction used at most {}; in the hand it moved {:.2} mm, {:.2}°",
+                t.task,
+                t.cube,
+                g.force_n,
+                g.force_margin,
+                g.coulomb_bound_n,
+                used.join(" / "),
+                g.in_hand_slip_m * 1e3,
+                g.in_hand_rotation_deg
+            );
+        }
         for f in &m.failures {
             let _ = writeln!(
                 out,

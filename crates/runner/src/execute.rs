@@ -58,6 +58,8 @@ pub(crate) struct Exec<'a, P: Plant> {
     stopped: bool,
     /// Failures seen that did not stop the task (a released cube that fell), for its end.
     pub pending: Vec<Failure>,
+    /// What the current task's cube stood on when the task began (ground truth).
+    start_support: BodyRef,
     pub task_deadline_s: f64,
     pub mission_deadline_s: f64,
     /// The current task, 1-based (0 before the first).
@@ -119,6 +121,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             watch: Watch::new(scene),
             stopped: false,
             pending: Vec::new(),
+            start_support: BodyRef::Floor,
             task_deadline_s: f64::INFINITY,
             mission_deadline_s: t0_s + scene.limits.mission_timeout_s,
             task: 0,
@@ -231,6 +234,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.task_cube = Some(name.to_string());
         self.watch.watched = self.cube_poses();
         self.watch.place_support = None;
+        self.start_support = crate::plan::support_of(self.scene, &self.watch.watched, name);
         let seen = self.observed_poses()?;
         let planned = self
             .planner
@@ -246,6 +250,19 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.phase(Phase::Descend);
         self.follow_line(&planned.pick.descend)?;
         self.phase(Phase::Close);
+        if std::env::var("H_DEBUG").is_ok() {
+            let tcp = self.world_from_tcp(&self.plant.arm_q());
+            let planned = self.world_from_tcp(&self.hold.q);
+            let cube = self
+                .plant
+                .cube_pose(name)
+                .unwrap_or_else(Isometry3::identity);
+            eprintln!(
+                "CLOSE tcp-planned {:.4?} mm, cube in tcp {:.4?} mm",
+                ((planned.inverse() * tcp).translation.vector * 1e3).as_slice(),
+                ((tcp.inverse() * cube).translation.vector * 1e3).as_slice()
+            );
+        }
         self.close(name)?;
         self.grip(name, report)?;
 
@@ -302,7 +319,9 @@ impl<'a, P: Plant> Exec<'a, P> {
             .cube_pose(name)
             .ok_or_else(|| Stop::Error(MissionError::UnknownCube(name.to_string())))?;
         let me = BodyRef::Cube(name.to_string());
-        let resting_on: BTreeSet<BodyRef> = self
+        // What it stands on: what it touches now, and what it stood on when the task began
+        // (the squeeze may have lifted it a hair off its support).
+        let mut resting_on: BTreeSet<BodyRef> = self
             .plant
             .contacts()
             .into_iter()
@@ -317,6 +336,8 @@ impl<'a, P: Plant> Exec<'a, P> {
                 (!matches!(other, BodyRef::Link { .. })).then_some(other)
             })
             .collect();
+        resting_on.insert(self.start_support.clone());
+        let tcp_from_cube = world_from_tcp.inverse() * truth;
         let mass_kg = self.scene.cubes.get(name).map_or(0.1, |c| c.mass_kg);
         let g = Vector3::from(self.scene.physics.gravity_m_s2).norm();
         let mu = self.scene.gripper.pad_friction;
@@ -329,7 +350,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         }
         self.watch.held = Some(Held {
             cube: name.to_string(),
-            tcp_from_cube: world_from_tcp.inverse() * truth,
+            tcp_from_cube,
             resting_on,
             mass_kg,
             grasp: GraspReport {
@@ -344,6 +365,8 @@ impl<'a, P: Plant> Exec<'a, P> {
                 peak_friction_utilisation: Vec::new(),
                 in_hand_slip_m: 0.0,
                 in_hand_rotation_deg: 0.0,
+                in_hand_at_grip_m: tcp_from_cube.translation.vector.into(),
+                in_hand_at_release_m: tcp_from_cube.translation.vector.into(),
             },
         });
         report.grasp = self.watch.held.as_ref().map(|h| h.grasp.clone());

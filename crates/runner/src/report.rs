@@ -180,6 +180,10 @@ pub struct GraspReport {
     pub in_hand_slip_m: f64,
     /// Largest rotation of the cube in the pad frame, deg.
     pub in_hand_rotation_deg: f64,
+    /// The cube's centre in the pad frame (the TCP frame) when the grip was made, m.
+    pub in_hand_at_grip_m: [f64; 3],
+    /// The cube's centre in the pad frame when the release began (or the task stopped), m.
+    pub in_hand_at_release_m: [f64; 3],
 }
 
 /// How a task ended.

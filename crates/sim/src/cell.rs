@@ -181,6 +181,59 @@ struct CubeBody {
     size_m: f64,
 }
 
+/// The order the cell's bodies go into rapier's world ([`Cell::with_order`]); the default is
+/// the floor, the tables, the cubes in scene order, then the robot.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct BuildOrder {
+    /// The robot before the cubes.
+    pub robot_first: bool,
+    /// The cubes in reverse scene order.
+    pub cubes_reversed: bool,
+}
+
+/// Inserts the scene's cubes: dynamic boxes whose mass gives the inertia of a uniform cube.
+/// Their material index is their scene index, whatever the order of insertion.
+fn insert_cubes(
+    world: &mut PhysicsWorld,
+    scene: &Scene,
+    order: &BuildOrder,
+    body_names: &mut HashMap<RigidBodyHandle, String>,
+) -> Vec<CubeBody> {
+    let mut indexed: Vec<(usize, (&String, &scene::Cube))> =
+        scene.cubes.iter().enumerate().collect();
+    if order.cubes_reversed {
+        indexed.reverse();
+    }
+    let mut cubes = Vec::new();
+    for (i, (name, cube)) in indexed {
+        let world_from_cube = Isometry3::from_parts(
+            Translation3::from(Vector3::from(cube.position_m)),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
+        );
+        let body =
+            world.insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+        let h = (cube.size_m / 2.0) as f32;
+        let collider = world.insert_collider(
+            ColliderBuilder::cuboid(h, h, h)
+                .mass(cube.mass_kg as f32)
+                .friction(cube.friction as f32)
+                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                .user_data(Materials::tag(Material::Cube(i))),
+            Some(body),
+        );
+        body_names.insert(body, format!("cube {name}"));
+        cubes.push(CubeBody {
+            name: name.clone(),
+            body,
+            collider,
+            size_m: cube.size_m,
+        });
+    }
+    // Kept in scene order for lookups and hashes.
+    cubes.sort_by_key(|c| scene.cubes.keys().position(|k| *k == c.name));
+    cubes
+}
+
 /// The simulated cell. Built from a validated [`Scene`]; all mutable state lives here.
 pub struct Cell {
     world: PhysicsWorld,
@@ -239,7 +292,25 @@ impl Cell {
     /// Like [`Cell::new`], with extra folders to resolve `package://` mesh paths.
     pub fn with_search_path(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
         scene.validate()?;
-        Self::build(scene, search_path)
+        Self::build(scene, search_path, &BuildOrder::default())
+    }
+
+    /// Like [`Cell::new`], with the bodies put into rapier's world in `order`: for tests that
+    /// a run does not depend on the order rapier keeps its bodies in (it solves their
+    /// constraints in that order).
+    pub fn with_order(scene: &Scene, order: &BuildOrder) -> Result<Self, SimError> {
+        scene.validate()?;
+        Self::build(scene, &[], order)
+    }
+
+    /// The awake bodies in the order rapier's solver visits them (display names: `link
+    /// shoulder_link`, `cube red`): what sleeping bodies and insertion order change.
+    pub fn solver_order(&self) -> Vec<String> {
+        self.world
+            .islands
+            .active_bodies()
+            .filter_map(|h| self.body_names.get(&h).cloned())
+            .collect()
     }
 
     /// Like [`Cell::new`] but without validating the scene: for tests of the guards that
@@ -247,10 +318,10 @@ impl Cell {
     /// otherwise keep out of reach. A scene outside validation's bounds may make rapier
     /// panic; use [`Cell::new`].
     pub fn new_unchecked(scene: &Scene) -> Result<Self, SimError> {
-        Self::build(scene, &[])
+        Self::build(scene, &[], &BuildOrder::default())
     }
 
-    fn build(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
+    fn build(scene: &Scene, search_path: &[PathBuf], order: &BuildOrder) -> Result<Self, SimError> {
         let mut arm = Description::load(&scene.robot.urdf, search_path)?;
         let gripper = Description::load(&scene.gripper.urdf, search_path)?;
         if !arm.has_link(TOOL0_LINK) {
@@ -392,31 +463,10 @@ impl Cell {
             table_colliders.push((name.clone(), collider));
         }
 
-        // Cubes: dynamic boxes; their mass gives the inertia of a uniform cube.
+        // Cubes: before the robot, unless the order says otherwise.
         let mut cubes = Vec::new();
-        for (i, (name, cube)) in scene.cubes.iter().enumerate() {
-            let world_from_cube = Isometry3::from_parts(
-                Translation3::from(Vector3::from(cube.position_m)),
-                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
-            );
-            let body = world
-                .insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
-            let h = (cube.size_m / 2.0) as f32;
-            let collider = world.insert_collider(
-                ColliderBuilder::cuboid(h, h, h)
-                    .mass(cube.mass_kg as f32)
-                    .friction(cube.friction as f32)
-                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
-                    .user_data(Materials::tag(Material::Cube(i))),
-                Some(body),
-            );
-            body_names.insert(body, format!("cube {name}"));
-            cubes.push(CubeBody {
-                name: name.clone(),
-                body,
-                collider,
-                size_m: cube.size_m,
-            });
+        if !order.robot_first {
+            cubes = insert_cubes(&mut world, scene, order, &mut body_names);
         }
 
         // The robot: URDF -> one multibody with a fixed root at the scene's base pose.
@@ -500,6 +550,9 @@ impl Cell {
             &mut world.multibody_joints,
             UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
         );
+        if order.robot_first {
+            cubes = insert_cubes(&mut world, scene, order, &mut body_names);
+        }
         let mut link_body: BTreeMap<String, RigidBodyHandle> = BTreeMap::new();
         let mut robot_colliders = Vec::new();
         let mut pad_colliders = Vec::new();

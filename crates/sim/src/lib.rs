@@ -20,7 +20,7 @@ pub mod urdf_chain;
 
 use std::path::PathBuf;
 
-pub use cell::{ARM_DOF, BASE_LINK, Cell, ServoGains, TOOL0_LINK};
+pub use cell::{ARM_DOF, BASE_LINK, BuildOrder, Cell, ServoGains, TOOL0_LINK};
 pub use control::GripperCommand;
 pub use description::Description;
 

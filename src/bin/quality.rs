@@ -1,0 +1,95 @@
+//! `quality`: the quality suite. Runs every check of `ur5cell::quality` with the given scene
+//! overrides, prints each figure against its bound, writes the outcome as JSON, and exits 0
+//! when every check passes, 1 when one misses, 2 when the suite could not run.
+
+use std::path::PathBuf;
+
+use clap::Parser;
+use ur5cell::quality::{Options, default_root, run};
+use ur5cell::{EXIT_FAIL, EXIT_PASS, exit_could_not_run};
+
+/// Run the quality suite: placement, grip thresholds against Coulomb, in-hand motion, body
+/// order, stack outcomes, the random-scene pass rate and determinism.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Args {
+    /// Override a value in every scene of the suite (repeatable): --set physics.dt_s=0.004
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+
+    /// The full suite: 1000 random scenes and a 4 x 3 threshold grid (default: the quick
+    /// form, 200 scenes and 2 x 2)
+    #[arg(long)]
+    full: bool,
+
+    /// Random scenes (overrides the form's count)
+    #[arg(long, value_name = "N")]
+    random_scenes: Option<u64>,
+
+    /// Worker threads [default: the number of cores]
+    #[arg(long)]
+    jobs: Option<usize>,
+
+    /// Write the outcome (every check, and the settings) as JSON
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+
+    /// The repository root (its `scenes/` are run) [default: where this binary was built]
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
+}
+
+fn main() {
+    let args = Args::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("error")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let root = args.root.clone().unwrap_or_else(default_root);
+    let mut options = if args.full {
+        Options::full(root)
+    } else {
+        Options::quick(root)
+    };
+    options.sets = args.set.clone();
+    if let Some(n) = args.random_scenes {
+        options.random_scenes = n;
+    }
+    options.jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let outcome = match run(&options) {
+        Ok(o) => o,
+        Err(e) => exit_could_not_run(e),
+    };
+    for c in &outcome.checks {
+        println!(
+            "{:<5} {:<13} {}  [{}]",
+            if c.pass { "ok" } else { "MISS" },
+            c.name,
+            c.figure,
+            c.bound
+        );
+    }
+    println!(
+        "default scene: {:.2} s wall ({:.1}x real time); settings: {}",
+        outcome.default_wall_s,
+        1.0 / outcome.wall_per_sim_s,
+        if outcome.sets.is_empty() {
+            "the scenes' own".to_string()
+        } else {
+            outcome.sets.join(" ")
+        }
+    );
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&outcome).unwrap_or_default();
+        if let Err(e) = std::fs::write(path, json + "\n") {
+            exit_could_not_run(anyhow::anyhow!("{}: {e}", path.display()));
+        }
+    }
+    println!("{}", if outcome.pass { "PASS" } else { "FAIL" });
+    std::process::exit(if outcome.pass { EXIT_PASS } else { EXIT_FAIL });
+}
