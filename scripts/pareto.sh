@@ -40,6 +40,6 @@ names = ["placement", "thresholds", "in_hand", "body_order", "random", "stack_of
 print("| settings | default wall [s] | " + " | ".join(names) + " |")
 print("|---|---|" + "---|" * len(names))
 for wall, sets, ok, c in rows:
-    cells = [("ok" if c[n]["pass"] else "MISS") + f" {c[n]['ratio']:.2f}" for n in names if n in c]
+    cells = [("ok" if c[n]["pass"] else "MISS") + (f" {c[n]['ratio']:.2f}" if c[n]["ratio"] is not None else " inf") for n in names if n in c]
     print(f"| {sets} | {wall:.2f} | " + " | ".join(cells) + " |")
 PY

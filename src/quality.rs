@@ -245,18 +245,28 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
         .flat_map(|m| options.frictions.iter().map(move |mu| (*m, *mu)))
         .collect();
     let g = nalgebra::Vector3::from(default.physics.gravity_m_s2).norm();
-    let found: Vec<Result<(f64, f64, f64, Option<f64>), QualityError>> = cells
+    let found: Vec<Result<ThresholdCell, QualityError>> = cells
         .par_iter()
         .map(|&(mass, mu)| {
             let bound = mass * (g + runner::CARTESIAN_ACCEL_M_S2) / (2.0 * mu);
-            threshold(options, mass, mu, bound).map(|t| (mass, mu, bound, t))
+            threshold(options, mass, mu, bound).map(|found| ThresholdCell {
+                mass,
+                mu,
+                bound,
+                found,
+            })
         })
         .collect();
     let mut worst_ratio: f64 = 0.0;
     let mut lines = Vec::new();
     let mut all = true;
     for r in found {
-        let (mass, mu, bound, t) = r?;
+        let ThresholdCell {
+            mass,
+            mu,
+            bound,
+            found: t,
+        } = r?;
         match t {
             Some(t) => {
                 let over = t / bound - 1.0;
@@ -394,6 +404,17 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
     })
 }
 
+/// One cell of the threshold grid: its mass and friction, Coulomb's bound, what was found.
+struct ThresholdCell {
+    mass: f64,
+    mu: f64,
+    bound: f64,
+    found: Option<f64>,
+}
+
+/// A cube's centre in the TCP frame at the grip and at the release, m.
+type InHandPoses = ([f64; 3], [f64; 3]);
+
 /// The smallest grip (N) with which the segregation sequence passes with every cube of
 /// `mass` at pad friction `mu`, bisected in [0.5, 2] x `bound`; `None` if the range does not
 /// bracket it.
@@ -456,7 +477,7 @@ fn body_order(options: &Options) -> Result<f64, QualityError> {
             },
         ),
     ];
-    let poses: Vec<Result<([f64; 3], [f64; 3]), QualityError>> = variants
+    let poses: Vec<Result<InHandPoses, QualityError>> = variants
         .par_iter()
         .map(|(k, order)| {
             let scene = order_scene(options, *k)?;
@@ -478,7 +499,7 @@ fn body_order(options: &Options) -> Result<f64, QualityError> {
             Ok((grasp.in_hand_at_grip_m, grasp.in_hand_at_release_m))
         })
         .collect();
-    let poses: Vec<([f64; 3], [f64; 3])> = poses.into_iter().collect::<Result<_, _>>()?;
+    let poses: Vec<InHandPoses> = poses.into_iter().collect::<Result<_, _>>()?;
     let d = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
     let mut worst: f64 = 0.0;
     for a in &poses {

@@ -15,9 +15,18 @@ use sim::Cell;
 /// The DH model must describe the URDF that is simulated: their flange poses must agree.
 pub const MODEL_MISMATCH_M: f64 = 1e-3;
 
-/// The report of a whole run: what `mission --report` writes.
+/// The report format's name and version (`docs/report.md`).
+pub const REPORT_FORMAT: &str = "ur5cell-report";
+/// Version 2: tasks with plans and grasp figures, the new failure kinds.
+pub const REPORT_FORMAT_VERSION: u32 = 2;
+
+/// The report of a whole run: what `mission --report` writes (`docs/report.md`).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
+    /// Always [`REPORT_FORMAT`].
+    pub format: &'static str,
+    /// Always [`REPORT_FORMAT_VERSION`].
+    pub format_version: u32,
     /// Pass only if every mission passed.
     pub verdict: Verdict,
     /// One report per mission, in scene order.
@@ -147,6 +156,8 @@ pub fn run_scene_observed(
         Verdict::Fail
     };
     Ok(RunReport {
+        format: REPORT_FORMAT,
+        format_version: REPORT_FORMAT_VERSION,
         verdict,
         missions,
         sim_time_s,

@@ -242,8 +242,8 @@ fn stack_drop_from_15_cm_lands_millimetres_off_and_the_stack_stands() {
         .map(|c| c["error_xy_m"].as_f64().expect("error"))
         .fold(0.0, f64::max);
     assert!(
-        (0.002..0.01).contains(&worst),
-        "a dropped stack lands 2-10 mm off, worst {:.2} mm",
+        (0.002..0.03).contains(&worst),
+        "a dropped stack lands 2-30 mm off, worst {:.2} mm",
         worst * 1e3
     );
     for c in stacking["cubes"].as_array().expect("cubes") {

@@ -21,7 +21,8 @@ struct Args {
     #[command(flatten)]
     scene: SceneArgs,
 
-    /// Write the JSON report to this file
+    /// Write the JSON report to this file (`-`: to stdout; the table and verdict then go to
+    /// stderr)
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
 
@@ -63,6 +64,12 @@ struct Args {
     #[arg(long, value_name = "FILE.toml")]
     save_scene: Option<PathBuf>,
 
+    /// Print every task's plan (grasp and place, IK branches, each motion's joint waypoints
+    /// and clearance), computed as the run would before anything moves, and exit: 0 if every
+    /// mission can be planned, 1 if one is refused (with the reason)
+    #[arg(long, conflicts_with_all = ["bench", "record", "replay", "plots", "report"])]
+    plan: bool,
+
     /// Benchmark: run the scene N times (one core, nothing recorded) and print the median
     /// wall time, real-time factor and steps per second; exit 0 if every run passed
     #[arg(long, value_name = "N")]
@@ -81,23 +88,146 @@ fn main() {
         .with_target(false)
         .without_time()
         .init();
+    if args.plan {
+        match plan(&args) {
+            Ok(pass) => std::process::exit(if pass { EXIT_PASS } else { EXIT_FAIL }),
+            Err(e) => exit_could_not_run(e),
+        }
+    }
     if let Some(runs) = args.bench {
         match bench(&args, runs) {
             Ok(pass) => std::process::exit(if pass { EXIT_PASS } else { EXIT_FAIL }),
             Err(e) => exit_could_not_run(e),
         }
     }
+    if let Err(e) = check_outputs(&args) {
+        exit_could_not_run(e);
+    }
     match run(&args) {
         Ok(report) => {
+            let to_stdout = args.report.as_deref() == Some(std::path::Path::new("-"));
+            let mut out: Box<dyn Write> = if to_stdout {
+                Box::new(std::io::stderr())
+            } else {
+                Box::new(std::io::stdout())
+            };
             if !args.quiet {
-                print_table(&report);
+                print_table(&mut out, &report);
             }
             let pass = report.verdict == Verdict::Pass;
-            println!("{}", if pass { "PASS" } else { "FAIL" });
+            let _ = writeln!(out, "{}", if pass { "PASS" } else { "FAIL" });
             std::process::exit(if pass { EXIT_PASS } else { EXIT_FAIL });
         }
         Err(e) => exit_could_not_run(e),
     }
+}
+
+/// Every output path is writable before anything runs: its folder exists (a `--plots`
+/// folder is created), and the file can be created. A bad one is exit 2 with nothing run.
+fn check_outputs(args: &Args) -> anyhow::Result<()> {
+    let files = [
+        ("--report", &args.report),
+        ("--record", &args.record),
+        ("--replay", &args.replay),
+        ("--save-scene", &args.save_scene),
+    ];
+    for (flag, path) in files {
+        let Some(path) = path else { continue };
+        if path.as_os_str() == "-" && flag == "--report" {
+            continue;
+        }
+        if path.is_dir() {
+            anyhow::bail!("{flag} {}: is a folder, not a file", path.display());
+        }
+        let existed = path.exists();
+        std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(path)
+            .with_context(|| format!("{flag} {}: cannot be written", path.display()))?;
+        if !existed {
+            // Created only to check: the run writes it when it ends.
+            let _ = std::fs::remove_file(path);
+        }
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("--plots {}: cannot create the folder", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// `--plan`: every mission planned on a freshly built cell, printed; true if all can be.
+fn plan(args: &Args) -> anyhow::Result<bool> {
+    let scene = load_scene(args)?;
+    let scene = runner::perturbed(&scene, args.seed);
+    let mut all = true;
+    let mut out = std::io::stdout().lock();
+    for mission in &scene.missions {
+        if !args.missions.is_empty() && !args.missions.contains(&mission.name) {
+            continue;
+        }
+        let mut cell = sim::Cell::new(&scene)?;
+        let model = kinematics::UrModel::ur5().with_tool(cell.tool0_from_tcp());
+        let options = runner::RunOptions { seed: args.seed };
+        let _ = writeln!(out, "mission {}:", mission.name);
+        match runner::plan_mission(&mut cell, &scene, mission, &model, &options)? {
+            Ok(plans) => {
+                for p in plans {
+                    let _ = writeln!(
+                        out,
+                        "  task {} {}: grasp yaw {:.1}°, place yaw {:.1}°, carry at z {:.3} m, target ({:.4}, {:.4}, {:.4}) m, branches {} / {}",
+                        p.task,
+                        p.cube,
+                        p.grasp_yaw_rad.to_degrees(),
+                        p.place_yaw_rad.to_degrees(),
+                        p.carry_z_m,
+                        p.target_m[0],
+                        p.target_m[1],
+                        p.target_m[2],
+                        p.branches[0],
+                        p.branches[1]
+                    );
+                    for s in &p.segments {
+                        let q = |q: &[f64; 6]| {
+                            q.iter()
+                                .map(|x| format!("{x:.3}"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        };
+                        let clear = match (&s.clearance_m, &s.closest) {
+                            (Some(d), Some(c)) => format!(", clearance {:.1} mm ({c})", d * 1e3),
+                            _ => String::new(),
+                        };
+                        let goal = s.waypoints_q.last().map(q).unwrap_or_default();
+                        let _ = writeln!(
+                            out,
+                            "    {:<8} {:<7} {} waypoint(s), to [{goal}] rad{clear}",
+                            s.phase.as_str(),
+                            format!("{:?}", s.motion).to_lowercase(),
+                            s.waypoints_q.len()
+                        );
+                    }
+                }
+            }
+            Err(f) => {
+                all = false;
+                let _ = writeln!(
+                    out,
+                    "  refused: {} (task {}{}): {}",
+                    f.kind,
+                    f.task.unwrap_or(0),
+                    f.cube
+                        .as_deref()
+                        .map(|c| format!(", {c}"))
+                        .unwrap_or_default(),
+                    f.detail
+                );
+            }
+        }
+    }
+    let _ = writeln!(out, "{}", if all { "PLANNED" } else { "REFUSED" });
+    Ok(all)
 }
 
 /// `--bench N`: the medians of N identical runs (the machines are shared and noisy: medians,
@@ -202,8 +332,13 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
     };
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&report).context("serialising the report")?;
-        std::fs::write(path, json + "\n")
-            .with_context(|| format!("writing the report {}", path.display()))?;
+        if path.as_os_str() == "-" {
+            let mut out = std::io::stdout().lock();
+            writeln!(out, "{json}").context("writing the report to stdout")?;
+        } else {
+            std::fs::write(path, json + "\n")
+                .with_context(|| format!("writing the report {}", path.display()))?;
+        }
     }
     Ok(report)
 }
@@ -234,8 +369,7 @@ fn write_recording(args: &Args, recording: &ur5cell::record::Recording) -> anyho
     Ok(())
 }
 
-fn print_table(report: &RunReport) {
-    let mut out = std::io::stdout().lock();
+fn print_table(out: &mut dyn Write, report: &RunReport) {
     for m in &report.missions {
         let _ = writeln!(out, "\nmission {}: {:?}", m.name, m.verdict);
         let _ = writeln!(

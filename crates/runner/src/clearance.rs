@@ -86,6 +86,18 @@ impl World {
         World { obstacles }
     }
 
+    /// Cube `name` at its nominal size (not grown by perception's uncertainty): the cube a
+    /// task grasps is where the plan aims, not an obstacle to keep clear of.
+    pub fn nominal(&mut self, scene: &Scene, name: &str) {
+        let body = BodyRef::Cube(name.to_string());
+        if let (Some(o), Some(cube)) = (
+            self.obstacles.iter_mut().find(|o| o.body == body),
+            scene.cubes.get(name),
+        ) {
+            o.solid = Solid::new(&cube_shape(cube.size_m));
+        }
+    }
+
     /// Moves (or adds) cube `name` to `pose`.
     pub fn set_cube(&mut self, scene: &Scene, name: &str, pose: Isometry3<f64>) {
         let body = BodyRef::Cube(name.to_string());

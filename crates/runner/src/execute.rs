@@ -250,19 +250,8 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.phase(Phase::Descend);
         self.follow_line(&planned.pick.descend)?;
         self.phase(Phase::Close);
-        if std::env::var("H_DEBUG").is_ok() {
-            let tcp = self.world_from_tcp(&self.plant.arm_q());
-            let planned = self.world_from_tcp(&self.hold.q);
-            let cube = self
-                .plant
-                .cube_pose(name)
-                .unwrap_or_else(Isometry3::identity);
-            eprintln!(
-                "CLOSE tcp-planned {:.4?} mm, cube in tcp {:.4?} mm",
-                ((planned.inverse() * tcp).translation.vector * 1e3).as_slice(),
-                ((tcp.inverse() * cube).translation.vector * 1e3).as_slice()
-            );
-        }
+        // From here the fingers may move the cube (they centre it between the pads).
+        self.watch.watched.remove(name);
         self.close(name)?;
         self.grip(name, report)?;
 

@@ -765,7 +765,8 @@ impl Planner<'_> {
                 detail: format!("the cube {cube} is not seen"),
             });
         };
-        let world = World::new(self.scene, seen, self.uncertainty_m);
+        let mut world = World::new(self.scene, seen, self.uncertainty_m);
+        world.nominal(self.scene, cube);
         let mut carried_world = world.clone();
         carried_world
             .obstacles

@@ -312,19 +312,6 @@ impl Watch {
             .angle_to(&tcp_from_cube.rotation);
         held.grasp.in_hand_slip_m = held.grasp.in_hand_slip_m.max(moved);
         held.grasp.in_hand_at_release_m = tcp_from_cube.translation.vector.into();
-        if std::env::var("H_DEBUG").is_ok() {
-            let v = tcp_from_cube.translation.vector * 1e3;
-            eprintln!(
-                "H {:?} {:.3} {:.3} {:.3} pads {:?}",
-                self.phase,
-                v.x,
-                v.y,
-                v.z,
-                pads.iter()
-                    .map(|p| (p.normal_n * 10.0).round() / 10.0)
-                    .collect::<Vec<_>>()
-            );
-        }
         held.grasp.in_hand_rotation_deg = held.grasp.in_hand_rotation_deg.max(turned.to_degrees());
         update_utilisation(
             &mut held.grasp,

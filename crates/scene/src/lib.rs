@@ -39,7 +39,7 @@
 //! "#;
 //! let scene = scene::Scene::from_toml_str(text, &origin, &["gripper.force_n=5".to_string()])?;
 //! assert_eq!(scene.gripper.force_n, 5.0);
-//! assert_eq!(scene.physics.dt_s, 1.0 / 240.0);
+//! assert_eq!(scene.physics.dt_s, 1.0 / 120.0);
 //! assert_eq!(scene.cubes["red"].size_m, 0.05);
 //! # Ok(())
 //! # }
@@ -106,9 +106,16 @@ pub struct Scene {
 /// `[physics]`: fixed-step simulation parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Physics {
-    /// Fixed time step; default 1/240 s. Must be in [1e-4, 0.02] ([`MIN_DT_S`], [`MAX_DT_S`]).
+    /// Fixed time step; default 1/120 s. Must be in [1e-4, 0.02] ([`MIN_DT_S`], [`MAX_DT_S`]).
+    ///
+    /// The default and [`Physics::solver_iterations`] are the cheapest pair measured that
+    /// passes the quality suite's checks that any pair passes (`quality`; README,
+    /// Performance): at 1/240 s with 4 substeps, a 2 kg cube at pad friction 1.2 slipped at
+    /// 1.1 times Coulomb's bound, and 1/120 s with 4 or 6 substeps failed random scenes or the
+    /// same cube.
     pub dt_s: f64,
-    /// Solver iterations per step; default 4. Must be in 1..=1000.
+    /// Solver substeps per step (rapier's `num_solver_iterations`); default 8 (960 substeps
+    /// per second at the default step). Must be in 1..=1000.
     pub solver_iterations: usize,
     /// Contact softness natural frequency; default 120 Hz (stiffer than rapier's 30 Hz, which
     /// lets a 20 N grasp sink 11 mm into the cube). Must be in (0, 1e4]
@@ -142,8 +149,8 @@ pub struct Physics {
 impl Default for Physics {
     fn default() -> Self {
         Self {
-            dt_s: 1.0 / 240.0,
-            solver_iterations: 4,
+            dt_s: 1.0 / 120.0,
+            solver_iterations: 8,
             contact_natural_frequency_hz: 120.0,
             contact_damping_ratio: 5.0,
             gravity_m_s2: [0.0, 0.0, -9.81],

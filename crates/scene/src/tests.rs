@@ -111,8 +111,8 @@ fn ok(text: &str, sets: &[&str]) -> Scene {
 fn base_scene_loads_with_documented_defaults() {
     let scene = ok(BASE, &[]);
     assert_eq!(scene.physics, Physics::default());
-    assert_eq!(scene.physics.dt_s, 1.0 / 240.0);
-    assert_eq!(scene.physics.solver_iterations, 4);
+    assert_eq!(scene.physics.dt_s, 1.0 / 120.0);
+    assert_eq!(scene.physics.solver_iterations, 8);
     assert_eq!(scene.physics.contact_natural_frequency_hz, 120.0);
     assert_eq!(scene.physics.contact_damping_ratio, 5.0);
     assert_eq!(scene.physics.gravity_m_s2, [0.0, 0.0, -9.81]);

@@ -154,7 +154,7 @@ fn the_default_scene_is_the_seed_cell() {
         ),
         (20.0, 0.05, 0.8)
     );
-    assert_eq!(scene.physics.dt_s, 1.0 / 240.0);
+    assert_eq!(scene.physics.dt_s, 1.0 / 120.0);
 
     let tables: Vec<(&str, [f64; 2])> = scene
         .tables

@@ -1,0 +1,132 @@
+//! The reference docs cover what the code has: every scene key (and every key of a random
+//! scene's distribution) appears in `docs/scene.md`, every failure kind in `docs/report.md`.
+
+use std::path::Path;
+
+fn doc(name: &str) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Every leaf key of a TOML table, with the section it is in (`physics`, `tables.NAME`,
+/// `missions.tasks`).
+fn leaves(value: &toml::Value, section: &str, out: &mut Vec<(String, String)>) {
+    if let toml::Value::Table(t) = value {
+        {
+            for (k, v) in t {
+                match v {
+                    toml::Value::Table(_) => {
+                        let next = match section {
+                            "tables" | "cubes" => format!("{section}.NAME"),
+                            "" => k.clone(),
+                            s => format!("{s}.{k}"),
+                        };
+                        leaves(v, &next, out);
+                    }
+                    toml::Value::Array(a) if a.iter().all(|x| x.is_table()) && !a.is_empty() => {
+                        let next = if section.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{section}.{k}")
+                        };
+                        for x in a {
+                            leaves(x, &next, out);
+                        }
+                    }
+                    _ => out.push((section.to_string(), k.clone())),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn every_scene_key_is_in_docs_scene_md() {
+    let scene = scene::Scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml"),
+        &[],
+    )
+    .expect("the default scene loads");
+    // The resolved scene has every key with its default; the task keys of both kinds of place.
+    let mut text = scene.to_toml_string();
+    text.push_str("\n[[extra]]\n");
+    let value = toml::Value::Table(
+        text.parse::<toml::Table>()
+            .expect("the resolved scene is TOML"),
+    );
+    let mut keys = Vec::new();
+    leaves(&value, "", &mut keys);
+    let docs = doc("scene.md");
+    let mut missing = Vec::new();
+    for (section, key) in &keys {
+        if section == "extra" {
+            continue;
+        }
+        if !docs.contains(&format!("`{key}`")) && !docs.contains(&format!("`{section}.{key}`")) {
+            missing.push(format!("{section}.{key}"));
+        }
+    }
+    for key in [
+        "cube",
+        "table",
+        "at_m",
+        "on",
+        "release_height_m",
+        "offset_m",
+        "name",
+        "tasks",
+    ] {
+        if !docs.contains(&format!("`{key}`")) {
+            missing.push(format!("missions.tasks.{key}"));
+        }
+    }
+    for section in [
+        "physics",
+        "robot",
+        "gripper",
+        "motion",
+        "limits",
+        "verdict",
+        "perception",
+        "perturb",
+        "tables.NAME",
+        "cubes.NAME",
+    ] {
+        if !docs.contains(&format!("[{section}]")) && !docs.contains(&format!("`[{section}]`")) {
+            missing.push(format!("section [{section}]"));
+        }
+    }
+    assert!(keys.len() > 40, "only {} keys found", keys.len());
+    assert!(missing.is_empty(), "docs/scene.md lacks: {missing:?}");
+}
+
+#[test]
+fn every_random_spec_key_is_in_docs_scene_md() {
+    let spec = scene::random::RandomSpec::default();
+    let text = toml::to_string(&spec).expect("a spec is TOML");
+    let value = toml::Value::Table(text.parse::<toml::Table>().expect("TOML"));
+    let docs = doc("scene.md");
+    let table = value.as_table().expect("a table");
+    let missing: Vec<&String> = table
+        .keys()
+        .filter(|k| !docs.contains(&format!("`{k}`")))
+        .collect();
+    assert!(table.len() >= 10);
+    assert!(
+        missing.is_empty(),
+        "docs/scene.md lacks random keys {missing:?}"
+    );
+}
+
+#[test]
+fn every_failure_kind_is_in_docs_report_md() {
+    let docs = doc("report.md");
+    let missing: Vec<&str> = runner::FailureKind::ALL
+        .iter()
+        .map(|k| k.as_str())
+        .filter(|k| !docs.contains(&format!("`{k}`")))
+        .collect();
+    assert!(missing.is_empty(), "docs/report.md lacks {missing:?}");
+}
