@@ -19,6 +19,8 @@ use scene::Scene;
 
 /// Farther than this, a pair's distance is not measured exactly (its bounding spheres do).
 const FAR_M: f64 = 0.5;
+/// A pair whose lower bound is below this is measured again at the next knot, m.
+const REFRESH_M: f64 = 0.1;
 /// A path is measured again at most this far along the displacement bound, m, however much
 /// room there is (keeps the bound's slack from skipping a whole move).
 const MAX_ADVANCE_M: f64 = 0.05;
@@ -211,22 +213,17 @@ impl Checker<'_> {
         robot.shapes.reach_bounds_m(&frames, extra)
     }
 
-    /// The smallest distance between a checked pair at `q`, and the pair; stops measuring a
-    /// pair exactly once it is farther than the best so far (or [`FAR_M`]).
-    fn nearest(
+    /// Every pair the check measures: a robot part (or the carried cube) and an obstacle,
+    /// those `allowed` left out.
+    fn pairs<'r>(
         &self,
-        robot: &RobotGeometry,
-        carried: Option<&Carried>,
+        robot: &'r RobotGeometry,
+        carried: Option<&'r Carried>,
         allowed: &Allowed,
-        q: &Joints,
-    ) -> (f64, String, BodyRef) {
-        let frames = self.model.base_from_dh_frames(q);
-        let world_from_frames: Vec<Isometry3<f64>> =
-            frames.iter().map(|f| self.world_from_base * f).collect();
-        let mut best = (FAR_M, String::new(), BodyRef::Floor);
+    ) -> Vec<Pair<'r>> {
+        let mut out = Vec::new();
         for part in &robot.shapes.parts {
-            let world_from_part = world_from_frames[part.frame] * part.frame_from_part;
-            for o in &self.world.obstacles {
+            for (index, o) in self.world.obstacles.iter().enumerate() {
                 if part.kind == PartKind::Finger && allowed.fingers.contains(&o.body) {
                     continue;
                 }
@@ -236,38 +233,69 @@ impl Checker<'_> {
                 if carried.is_some_and(|c| o.body == BodyRef::Cube(c.name.clone())) {
                     continue; // the carried cube is in the hand, not in the world
                 }
-                let d = geometry::distance_at_least(
-                    &world_from_part,
-                    &part.solid,
-                    &o.world_from_obstacle,
-                    &o.solid,
-                    best.0,
-                );
-                if d < best.0 {
-                    best = (d, part.link.clone(), o.body.clone());
-                }
+                out.push(Pair {
+                    mover: Mover::Part(part),
+                    obstacle: index,
+                    bound_m: 0.0,
+                });
             }
         }
         if let Some(c) = carried {
-            let world_from_cube =
-                world_from_frames[6] * self.model.tool0_from_tcp * c.tcp_from_cube;
-            for o in &self.world.obstacles {
+            for (index, o) in self.world.obstacles.iter().enumerate() {
                 if o.body == BodyRef::Cube(c.name.clone()) || allowed.carried.contains(&o.body) {
                     continue;
                 }
-                let d = geometry::distance_at_least(
-                    &world_from_cube,
-                    &c.solid,
-                    &o.world_from_obstacle,
-                    &o.solid,
-                    best.0,
-                );
-                if d < best.0 {
-                    best = (d, format!("the held cube {}", c.name), o.body.clone());
-                }
+                out.push(Pair {
+                    mover: Mover::Held(c),
+                    obstacle: index,
+                    bound_m: 0.0,
+                });
             }
         }
-        best
+        out
+    }
+
+    /// Refreshes the lower bound of every pair closer than [`REFRESH_M`] at `q`, and returns
+    /// the pair with the smallest bound (its bound then exact, unless every pair is far).
+    fn nearest(&self, pairs: &mut [Pair<'_>], q: &Joints) -> Option<usize> {
+        let frames = self.model.base_from_dh_frames(q);
+        let world_from_frames: [Isometry3<f64>; 7] =
+            std::array::from_fn(|i| self.world_from_base * frames[i]);
+        let mut best: Option<(usize, f64)> = None;
+        for (i, pair) in pairs.iter_mut().enumerate() {
+            if pair.bound_m < REFRESH_M {
+                let (pose, solid) = match pair.mover {
+                    Mover::Part(part) => (
+                        world_from_frames[part.frame] * part.frame_from_part,
+                        &part.solid,
+                    ),
+                    Mover::Held(c) => (
+                        world_from_frames[6] * self.model.tool0_from_tcp * c.tcp_from_cube,
+                        &c.solid,
+                    ),
+                };
+                let o = &self.world.obstacles[pair.obstacle];
+                pair.bound_m = geometry::distance_at_least(
+                    &pose,
+                    solid,
+                    &o.world_from_obstacle,
+                    &o.solid,
+                    2.0 * REFRESH_M,
+                );
+            }
+            if best.is_none_or(|(_, b)| pair.bound_m < b) {
+                best = Some((i, pair.bound_m));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    fn describe(&self, pair: &Pair<'_>) -> (String, BodyRef) {
+        let part = match pair.mover {
+            Mover::Part(part) => part.link.clone(),
+            Mover::Held(c) => format!("the held cube {}", c.name),
+        };
+        (part, self.world.obstacles[pair.obstacle].body.clone())
     }
 
     /// Checks the joint-space polyline `path` (at least one configuration) for `robot`
@@ -316,16 +344,25 @@ impl Checker<'_> {
             min_distance_m: FAR_M,
             closest: String::new(),
         };
+        // Each pair's lower bound is carried along the path: moving by a displacement bound of
+        // `b` lowers it by at most `b`, so only the pairs that may have come within
+        // `REFRESH_M` are measured again.
+        let mut pairs = self.pairs(robot, carried, allowed);
         let mut k = 0;
         loop {
-            let (d, part, body) = self.nearest(robot, carried, allowed, &knots[k]);
+            let Some(nearest) = self.nearest(&mut pairs, &knots[k]) else {
+                return Ok(best);
+            };
+            let d = pairs[nearest].bound_m;
             if d < best.min_distance_m {
+                let (part, body) = self.describe(&pairs[nearest]);
                 best = Clear {
                     min_distance_m: d,
                     closest: format!("{part} and {body}"),
                 };
             }
             if d < clearance_m {
+                let (part, body) = self.describe(&pairs[nearest]);
                 return Err(Blocked {
                     part,
                     body,
@@ -343,9 +380,27 @@ impl Checker<'_> {
             while next + 1 < knots.len() && along[next + 1] - along[k] <= room {
                 next += 1;
             }
+            let moved = along[next] - along[k];
+            for pair in &mut pairs {
+                pair.bound_m -= moved;
+            }
             k = next;
         }
     }
+}
+
+/// What moves in a checked pair: a robot part, or the cube the robot carries.
+#[derive(Clone, Copy)]
+enum Mover<'r> {
+    Part(&'r geometry::RobotPart),
+    Held(&'r Carried),
+}
+
+/// A pair a path check measures, with a lower bound of its distance at the current knot.
+struct Pair<'r> {
+    mover: Mover<'r>,
+    obstacle: usize,
+    bound_m: f64,
 }
 
 /// A TCP pointing straight down (z = -world z) with its x axis at `yaw_rad` about world z,

@@ -1,0 +1,100 @@
+//! The random-scene workload in the suite: scenes nobody wrote, from `scene::random`'s broad
+//! default distribution in the default cell, must pass; and the minimal scenes where
+//! the arm used to swing over its head into the tables are regression tests.
+
+use std::path::Path;
+
+use runner::{FailureKind, Verdict};
+use scene::Scene;
+use ur5cell::run::run_scene;
+
+/// Generated scenes the suite runs (the CI budget allows about this many; `quality` and
+/// `sweep --random-scenes` run hundreds).
+const SCENES: u64 = 40;
+
+fn cell() -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+    Scene::load(&path, &[]).expect("the default scene loads")
+}
+
+#[test]
+fn forty_random_scenes_pass() {
+    let base = cell();
+    let spec = scene::random::RandomSpec::default();
+    let mut failed = Vec::new();
+    for seed in 0..SCENES {
+        let s = scene::random::generate(&base, &spec, seed).expect("a scene");
+        let r = run_scene(&s, seed).expect("it runs");
+        if r.verdict != Verdict::Pass {
+            let kinds: Vec<FailureKind> = r
+                .missions
+                .iter()
+                .flat_map(|m| m.failures.iter().map(|f| f.kind))
+                .collect();
+            failed.push((seed, kinds));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{} of {SCENES} failed: {failed:?}",
+        failed.len()
+    );
+}
+
+/// The default cell with only `cubes` (name, x, y) resting on the tables and one mission of
+/// `tasks` (cube, target table).
+fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> Scene {
+    let mut s = cell();
+    let template = s.cubes["red"].clone();
+    s.cubes.clear();
+    for (name, x, y) in cubes {
+        let mut c = template.clone();
+        c.position_m = [*x, *y, 0.725];
+        s.cubes.insert(name.to_string(), c);
+    }
+    s.missions = vec![scene::Mission {
+        name: "m".into(),
+        tasks: tasks
+            .iter()
+            .map(|(cube, table)| scene::Task {
+                cube: cube.to_string(),
+                place: scene::Place::Table {
+                    table: table.to_string(),
+                    at_m: [0.0, 0.0],
+                },
+                release_height_m: 0.0,
+                offset_m: [0.0, 0.0],
+            })
+            .collect(),
+    }];
+    s.validate().expect("valid");
+    s
+}
+
+#[test]
+fn the_half_turn_from_the_right_table_to_the_left_stays_on_its_branch() {
+    // The scene: red on the right table to the left table, a bystander on the front
+    // table. The arm went over its head and its elbow housing hit the left table at 341 N.
+    let s = minimal(
+        &[("red", 0.45, 0.10), ("blue", 0.15, 0.55)],
+        &[("red", "left")],
+    );
+    let r = run_scene(&s, 0).expect("runs");
+    assert_eq!(r.verdict, Verdict::Pass, "{:?}", r.missions[0].failures);
+    let plan = r.missions[0].tasks[0].plan.as_ref().expect("a plan");
+    assert_eq!(
+        plan.branches[0], plan.branches[1],
+        "one branch for the whole task"
+    );
+}
+
+#[test]
+fn two_tasks_across_the_cell_pass_without_crushing_a_cube() {
+    // The minimal case: a to the left table, then b (on the right table) to the front.
+    let s = minimal(
+        &[("a", -0.10, 0.45), ("b", 0.45, 0.10)],
+        &[("a", "left"), ("b", "front")],
+    );
+    let r = run_scene(&s, 0).expect("runs");
+    assert_eq!(r.verdict, Verdict::Pass, "{:?}", r.missions[0].failures);
+}
