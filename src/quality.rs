@@ -25,7 +25,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use kinematics::UrModel;
 use rayon::prelude::*;
 use runner::{FailureKind, RunOptions, Verdict};
 use scene::Scene;
@@ -482,7 +481,7 @@ fn body_order(options: &Options) -> Result<f64, QualityError> {
         .map(|(k, order)| {
             let scene = order_scene(options, *k)?;
             let mut cell = Cell::with_order(&scene, order).map_err(crate::run::RunError::from)?;
-            let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
+            let model = crate::run::controller_model(&scene, &cell)?;
             let report = runner::run_mission(
                 &mut cell,
                 &scene,

@@ -15,6 +15,97 @@ use sim::Cell;
 /// The DH model must describe the URDF that is simulated: their flange poses must agree.
 pub const MODEL_MISMATCH_M: f64 = 1e-3;
 
+/// Where [`controller_model`] compares the DH model with the URDF, besides the scene's home:
+/// poses spread over every joint's range, so that no DH parameter can hide behind a zero.
+const CHECK_POSES_RAD: [[f64; 6]; 4] = [
+    [0.0; 6],
+    [0.3, -1.2, 1.1, -1.4, -1.5, 0.2],
+    [-1.9, -0.4, -2.1, 0.9, 1.3, -2.5],
+    [2.6, -2.3, 0.5, -2.8, 0.4, 1.7],
+];
+
+/// The controller's model of the arm in `cell`: the DH parameters of `robot.model` with the
+/// cell's tool (the gripper TCP in the flange frame), checked against the robot URDF's own
+/// forward kinematics (`base_link` to `robot.flange_link`) at the home pose and at
+/// [`CHECK_POSES_RAD`]. A disagreement above [`MODEL_MISMATCH_M`] is an error naming both,
+/// and the known model the URDF does match, if any.
+pub fn controller_model(scene: &Scene, cell: &Cell) -> Result<UrModel, RunError> {
+    let chain = sim::urdf_chain::UrdfChain::from_file(
+        &scene.robot.urdf,
+        "base_link",
+        &scene.robot.flange_link,
+    )
+    .and_then(|chain| {
+        // The six arm joints, in order, and nothing else.
+        if chain.dof() == 6 {
+            Ok(chain)
+        } else {
+            Err(sim::urdf_chain::UrdfChainError::WrongJointCount {
+                expected: 6,
+                got: chain.dof(),
+            })
+        }
+    })
+    .map_err(|source| RunError::Chain {
+        scene: source_path(scene),
+        source,
+    })?;
+    let mut poses = vec![scene.robot.home_q_rad];
+    poses.extend(CHECK_POSES_RAD);
+    // The worst flange disagreement of `model` over the poses, m, and where.
+    let worst = |model: &UrModel| -> Result<(f64, [f64; 6]), RunError> {
+        let mut worst = (0.0, poses[0]);
+        for q in &poses {
+            let urdf = chain.base_from_tip(q).map_err(|source| RunError::Chain {
+                scene: source_path(scene),
+                source,
+            })?;
+            // The DH base frame is `base_link` turned by pi about z.
+            let dh = kinematics::base_link_from_base() * model.base_from_tool0(q);
+            let d = (dh.translation.vector - urdf.translation.vector).norm();
+            if d > worst.0 {
+                worst = (d, *q);
+            }
+        }
+        Ok(worst)
+    };
+    let name = scene.robot.model.as_str();
+    let model = UrModel::by_name(name).ok_or_else(|| RunError::ModelMismatch {
+        scene: source_path(scene),
+        model: name.to_string(),
+        urdf: scene.robot.urdf.clone(),
+        mismatch_mm: f64::NAN,
+        q: poses[0],
+        matches: None,
+    })?;
+    let (mismatch, q) = worst(&model)?;
+    if mismatch > MODEL_MISMATCH_M {
+        let mut matches = None;
+        for other in kinematics::MODEL_NAMES {
+            let Some(m) = UrModel::by_name(other) else {
+                continue;
+            };
+            if worst(&m)?.0 <= MODEL_MISMATCH_M {
+                matches = Some(other);
+                break;
+            }
+        }
+        return Err(RunError::ModelMismatch {
+            scene: source_path(scene),
+            model: name.to_string(),
+            urdf: scene.robot.urdf.clone(),
+            mismatch_mm: mismatch * 1e3,
+            q,
+            matches,
+        });
+    }
+    Ok(model.with_tool(cell.tool0_from_tcp()))
+}
+
+fn source_path(scene: &Scene) -> std::path::PathBuf {
+    scene.source.clone().unwrap_or_default()
+}
+
 /// The report format's name and version (`docs/report.md`).
 pub const REPORT_FORMAT: &str = "ur5cell-report";
 /// Version 2: tasks with plans and grasp figures, the new failure kinds.
@@ -57,16 +148,34 @@ pub enum RunError {
     /// The cell could not be built (a URDF or start-pose problem); names its file and element.
     #[error(transparent)]
     Sim(#[from] sim::SimError),
-    /// The robot URDF does not match the controller's UR5 model.
+    /// The robot URDF is not the arm `robot.model` names: their flange poses disagree.
     #[error(
-        "{}: robot.urdf: its flange is {mismatch_mm:.1} mm from the UR5 DH model's: the controller only knows the UR5",
-        scene.display()
+        "{}: robot.model: the {model} DH model's flange is {mismatch_mm:.1} mm from robot.urdf's ({}) at q = {q:.2?} rad{}",
+        scene.display(),
+        urdf.display(),
+        match matches { Some(m) => format!(": the URDF is a {m}, set robot.model = \"{m}\""), None => String::from(": the URDF matches none of the known UR arms") }
     )]
     ModelMismatch {
         /// The scene file.
         scene: std::path::PathBuf,
-        /// The disagreement at the home pose, mm.
+        /// The model `robot.model` names.
+        model: String,
+        /// The robot URDF.
+        urdf: std::path::PathBuf,
+        /// The worst disagreement over the checked poses, mm.
         mismatch_mm: f64,
+        /// The pose where it is worst.
+        q: [f64; 6],
+        /// The known model the URDF does match, if one does.
+        matches: Option<&'static str>,
+    },
+    /// The robot URDF has no chain from `base_link` to the flange link for the check.
+    #[error("{}: robot.urdf: {source}", scene.display())]
+    Chain {
+        /// The scene file.
+        scene: std::path::PathBuf,
+        /// What the chain walk found.
+        source: sim::urdf_chain::UrdfChainError,
     },
     /// The simulation failed during a mission (non-finite or unstable state).
     #[error("mission {mission}: {source}")]
@@ -125,15 +234,7 @@ pub fn run_scene_observed(
         if warnings.is_empty() {
             warnings = cell.warnings().to_vec();
         }
-        let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
-        let dh = cell.world_from_base() * model.base_from_tool0(&cell.arm_q());
-        let mismatch = (dh.translation.vector - cell.world_from_tool0().translation.vector).norm();
-        if mismatch > MODEL_MISMATCH_M {
-            return Err(RunError::ModelMismatch {
-                scene: scene.source.clone().unwrap_or_default(),
-                mismatch_mm: mismatch * 1e3,
-            });
-        }
+        let model = controller_model(&scene, &cell)?;
         tracing::info!(mission = %mission.name, tasks = mission.tasks.len(), "mission start");
         observer.mission_start(&mission.name, &cell);
         let mut plant = Observed { cell, observer };

@@ -168,7 +168,7 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
             continue;
         }
         let mut cell = sim::Cell::new(&scene)?;
-        let model = kinematics::UrModel::ur5().with_tool(cell.tool0_from_tcp());
+        let model = ur5cell::run::controller_model(&scene, &cell)?;
         let options = runner::RunOptions { seed: args.seed };
         let _ = writeln!(out, "mission {}:", mission.name);
         match runner::plan_mission(&mut cell, &scene, mission, &model, &options)? {

@@ -161,9 +161,17 @@ impl Default for Physics {
     }
 }
 
+/// The arms `robot.model` may name: the Universal Robots CB3 and e-Series six-axis arms whose
+/// DH parameters the controller knows.
+pub const ROBOT_MODELS: [&str; 6] = ["ur3", "ur5", "ur10", "ur3e", "ur5e", "ur10e"];
+
 /// `[robot]`: the arm and where it stands.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Robot {
+    /// Which Universal Robots arm the URDF describes, for the controller's DH model: one of
+    /// [`ROBOT_MODELS`]; default `"ur5"`. The cell checks it against the URDF's own forward
+    /// kinematics when it is built, so a mismatch is an error rather than a wrong answer.
+    pub model: String,
     /// The arm's URDF; required. A relative path in the file is resolved against the scene
     /// file's folder, so the loaded value is absolute.
     pub urdf: PathBuf,
@@ -240,6 +248,7 @@ impl Default for Robot {
     /// `home_q_rad`) empty or zero.
     fn default() -> Self {
         Self {
+            model: "ur5".to_string(),
             urdf: PathBuf::new(),
             base_position_m: [0.0; 3],
             base_yaw_rad: 0.0,

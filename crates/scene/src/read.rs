@@ -184,6 +184,7 @@ fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
     let d = Robot::default();
     let joint_stiffness_nm_rad = f.or("joint_stiffness_nm_rad", d.joint_stiffness_nm_rad, out);
     let robot = Robot {
+        model: f.or("model", d.model, out),
         urdf: f.req_path("urdf", out),
         base_position_m: f.req("base_position_m", out).unwrap_or(d.base_position_m),
         base_yaw_rad: f.or("base_yaw_rad", d.base_yaw_rad, out),

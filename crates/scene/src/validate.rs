@@ -173,6 +173,20 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
     );
 
     let r = &scene.robot;
+    if !crate::ROBOT_MODELS.contains(&r.model.as_str()) {
+        let hint = match crate::read::closest(&r.model.to_ascii_lowercase(), &crate::ROBOT_MODELS) {
+            Some(near) => format!(" (did you mean `{near}`?)"),
+            None => String::new(),
+        };
+        out.push(Problem::new(
+            "robot.model",
+            format!(
+                "unknown arm `{}`: one of {}{hint}",
+                r.model,
+                crate::ROBOT_MODELS.join(", ")
+            ),
+        ));
+    }
     let k = r.joint_stiffness_nm_rad;
     rule(
         out,
