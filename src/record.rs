@@ -8,38 +8,9 @@
 //!
 //! # The JSON Lines format (`mission --record FILE.jsonl`)
 //!
-//! One JSON object per line, each with a `"type"`: one `header`, then one `frame` per
-//! sample in time order, then the `mission`, `phase` and `failure` events in time order.
-//! Times `t_s` run over the whole run, the missions one after the other (each starts where
-//! the previous one ended); `mission_t_s` is the time since the mission started, as in the
-//! report. Poses are `[x, y, z, qx, qy, qz, qw]`: world frame, metres, a unit quaternion.
-//! Positions and angles are rounded to 1e-6 (1 micrometre), forces to 1e-3 N.
-//!
-//! ```text
-//! {"type":"header","format":"ur5cell-recording","version":1,"rate_hz":30.0,"dt_s":0.00416,
-//!  "seed":0,"scene_file":"scenes/default.toml","arm_joints":["shoulder_pan_joint",...],
-//!  "bodies":[{"name":"floor","fixed":true,"pose":[0,0,-0.05,0,0,0,1]},...],
-//!  "shapes":[{"body":0,"name":"floor","color_rgb":[0.86,0.86,0.84],"pose":[...],
-//!             "kind":"cuboid","half_extents_m":[10,10,0.05]},
-//!            {..., "kind":"cylinder","radius_m":0.06,"half_height_m":0.07},
-//!            {..., "kind":"ball","radius_m":0.05},
-//!            {..., "kind":"capsule","a_m":[..],"b_m":[..],"radius_m":0.02}, ...],
-//!  "cubes":[{"name":"red","body":7,"size_m":0.05,"color_rgb":[0.85,0.1,0.1]},...],
-//!  "missions":[{"name":"segregation","tasks":[{"cube":"red","place":"table left"},...]}]}
-//! {"type":"frame","t_s":0.0,"mission":0,"mission_t_s":0.0,"task":0,"phase":"",
-//!  "q_rad":[6],"q_target_rad":[6],"tcp":[7],"gripper_width_m":0.08,"pad_forces_n":[0,0],
-//!  "poses":[null,null,...,[7],...]}
-//! {"type":"mission","t_s":0.0,"mission":0,"name":"segregation","end_t_s":47.9,"verdict":"pass"}
-//! {"type":"phase","t_s":0.0,"mission":0,"mission_t_s":0.0,"task":1,"cube":"red","phase":"approach"}
-//! {"type":"failure","t_s":61.2,"mission":1,"mission_t_s":13.3,"kind":"slip","cube":"blue","detail":"..."}
-//! ```
-//!
-//! A shape's `pose` is its frame in its body's frame (`body_from_shape`); a cylinder's axis
-//! is that frame's z. A frame's `poses` has one entry per header body, `null` for fixed
-//! bodies (their pose is in the header). `task` is 1-based (0 before the first task starts)
-//! and `phase` is the runner's phase (approach, descend, close, lift, carry, place, release,
-//! retreat, settle). `q_target_rad` is what the controller commands the joint motors, `q_rad`
-//! what they reach; `pad_forces_n` is the normal force on each pad.
+//! One JSON object per line: a `header`, the `frame`s in time order, then the `mission`,
+//! `phase`, `plan` and `failure` events in time order. Every field, with units and an
+//! example, is in `docs/recording.md`; the types below are its schema.
 
 use std::io::Write;
 
@@ -55,8 +26,10 @@ use crate::run::{Observer, RunReport};
 pub const DEFAULT_RATE_HZ: f64 = 30.0;
 /// The format name in the header.
 pub const FORMAT: &str = "ur5cell-recording";
-/// The format version in the header.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format version in the header. Version 2: the header's `fingers`, `grip_force_n` and
+/// `pad_friction`, frames' `pad_friction_n`, `plan` events, and `version` renamed
+/// `format_version` as in the report.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A pose as `[x, y, z, qx, qy, qz, qw]`.
 pub type PoseArray = [f64; 7];
@@ -67,7 +40,7 @@ pub struct Header {
     /// Always [`FORMAT`].
     pub format: &'static str,
     /// Always [`FORMAT_VERSION`].
-    pub version: u32,
+    pub format_version: u32,
     /// Samples per second of simulated time.
     pub rate_hz: f64,
     /// The physics step, s.
@@ -569,7 +542,7 @@ fn header(scene: &Scene, seed: u64, rate_hz: f64, cell: &Cell, layout: &Layout) 
         .collect();
     Header {
         format: FORMAT,
-        version: FORMAT_VERSION,
+        format_version: FORMAT_VERSION,
         rate_hz,
         dt_s: cell.dt_s(),
         seed,

@@ -130,3 +130,60 @@ fn every_failure_kind_is_in_docs_report_md() {
         .collect();
     assert!(missing.is_empty(), "docs/report.md lacks {missing:?}");
 }
+
+/// Every field a recording writes (header, frame, each event type) is named in
+/// `docs/recording.md`, in backticks.
+#[test]
+fn every_recording_field_is_in_docs_recording_md() {
+    use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
+    // A short run that fails (its mission time runs out): frames, phases, a plan and a failure.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
+    let scene = scene::Scene::load(
+        &path,
+        &[
+            "missions=[{ name = \"m\", tasks = [{ cube = \"red\", table = \"left\" }] }]".into(),
+            "limits.mission_timeout_s=2.0".into(),
+        ],
+    )
+    .expect("the scene loads");
+    let mut recorder = Recorder::new(&scene, 0, DEFAULT_RATE_HZ);
+    let report = ur5cell::run::run_scene_observed(&scene, 0, &mut recorder).expect("it runs");
+    let recording = recorder.finish(Some(&report));
+    let mut bytes = Vec::new();
+    recording.write_jsonl(&mut bytes).expect("written");
+    let text = String::from_utf8(bytes).expect("UTF-8");
+    let docs = doc("recording.md");
+    let mut types = std::collections::BTreeSet::new();
+    let mut missing = std::collections::BTreeSet::new();
+    for line in text.lines() {
+        let value: serde_json::Value = serde_json::from_str(line).expect("JSON");
+        let object = value.as_object().expect("an object");
+        types.insert(object["type"].as_str().unwrap_or_default().to_string());
+        let mut check = |key: &str| {
+            if !docs.contains(&format!("`{key}`")) {
+                missing.insert(key.to_string());
+            }
+        };
+        for (key, v) in object {
+            check(key);
+            // One level down: shapes, bodies, cubes, missions, the plan.
+            let nested: Vec<&serde_json::Value> = match v {
+                serde_json::Value::Array(a) => a.iter().collect(),
+                serde_json::Value::Object(_) => vec![v],
+                _ => vec![],
+            };
+            for n in nested {
+                if let Some(o) = n.as_object() {
+                    o.keys().for_each(|k| check(k));
+                }
+            }
+        }
+    }
+    for t in ["header", "frame", "mission", "phase", "plan", "failure"] {
+        assert!(types.contains(t), "the run wrote no `{t}` line: {types:?}");
+    }
+    assert!(
+        missing.is_empty(),
+        "docs/recording.md does not name {missing:?}"
+    );
+}
