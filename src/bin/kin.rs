@@ -211,20 +211,20 @@ struct IkOutput {
     #[serde(skip_serializing_if = "Option::is_none")]
     reason_code: Option<&'static str>,
     solutions: Vec<Joints>,
-    branches: Vec<String>,
+    branches: Vec<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     merged: Option<Vec<MergedOutput>>,
     degenerate: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     nearest: Option<Option<Joints>>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    nearest_branch: Option<Option<String>>,
+    nearest_branch: Option<Option<&'static str>>,
 }
 
 /// One entry of `merged`: the branches one listed solution stands for.
 #[derive(Serialize)]
 struct MergedOutput {
-    branches: Vec<String>,
+    branches: Vec<&'static str>,
     degenerate: bool,
 }
 
@@ -235,15 +235,45 @@ struct ErrorLine {
     error: String,
 }
 
-/// One distinct joint vector of an IK result and every branch that gave it.
+/// One distinct joint vector of an IK result and every branch that gave it (no heap: this
+/// runs on every line).
 struct Distinct {
     /// The joints of the first branch that gave it (rad, wrapped).
     q: Joints,
-    /// Every branch whose solution is within [`SAME_SOLUTION_TOLERANCE_RAD`] of `q`, in the
-    /// result's order (the first is the one `q` comes from).
-    branches: Vec<Branch>,
+    /// `branches[..len]`: every branch whose solution is within
+    /// [`SAME_SOLUTION_TOLERANCE_RAD`] of `q`, in the result's order (the first is the one `q`
+    /// comes from).
+    branches: [Branch; 8],
+    len: usize,
     /// It stands for more than one branch, or its shoulder branch is at the wrist singularity.
     degenerate: bool,
+}
+
+impl Distinct {
+    fn new(solution: &IkSolution, wrist_singular: bool) -> Self {
+        Self {
+            q: solution.q,
+            branches: [solution.branch; 8],
+            len: 1,
+            degenerate: wrist_singular,
+        }
+    }
+
+    fn add(&mut self, branch: Branch) {
+        if let Some(slot) = self.branches.get_mut(self.len) {
+            *slot = branch;
+            self.len += 1;
+        }
+        self.degenerate = true;
+    }
+
+    fn branches(&self) -> &[Branch] {
+        &self.branches[..self.len]
+    }
+
+    fn label(&self) -> &'static str {
+        label(self.branches[0])
+    }
 }
 
 fn main() -> ExitCode {
@@ -319,15 +349,16 @@ fn ik_line(model: &UrModel, line: &str, default_q6_reference: f64) -> Result<Str
 
 /// The input's pose, from whichever one of the three forms it gives.
 fn input_pose(input: &IkInput) -> Result<Isometry3<f64>> {
-    let forms: Vec<&str> = [
+    let forms = [
         ("\"T\"", input.t.is_some()),
         ("\"quat_xyzw\"", input.quat_xyzw.is_some()),
         ("\"rpy\"", input.rpy.is_some()),
-    ]
-    .into_iter()
-    .filter_map(|(name, given)| given.then_some(name))
-    .collect();
-    if forms.len() > 1 {
+    ];
+    if forms.iter().filter(|(_, given)| *given).count() > 1 {
+        let forms: Vec<&str> = forms
+            .into_iter()
+            .filter_map(|(name, given)| given.then_some(name))
+            .collect();
         let (last, others) = forms.split_last().unwrap_or((&"", &[]));
         bail!(
             "more than one pose: {} and {last}; give exactly one of \"T\", \"xyz\" with \
@@ -393,15 +424,8 @@ fn distinct_solutions(result: &IkResult) -> Vec<Distinct> {
     for solution in result {
         let wrist_singular = result.is_degenerate_for(solution.branch.shoulder);
         match out.iter_mut().find(|d| same_joints(&d.q, &solution.q)) {
-            Some(distinct) => {
-                distinct.branches.push(solution.branch);
-                distinct.degenerate = true;
-            }
-            None => out.push(Distinct {
-                q: solution.q,
-                branches: vec![solution.branch],
-                degenerate: wrist_singular,
-            }),
+            Some(distinct) => distinct.add(solution.branch),
+            None => out.push(Distinct::new(solution, wrist_singular)),
         }
     }
     out
@@ -423,12 +447,11 @@ fn ik_output(result: &IkResult, nearest: Option<Option<IkSolution>>) -> IkOutput
         "ok"
     };
     let distinct = distinct_solutions(result);
-    let first_label = |d: &Distinct| d.branches.first().map(Branch::to_string);
     let merged = distinct.iter().any(|d| d.degenerate).then(|| {
         distinct
             .iter()
             .map(|d| MergedOutput {
-                branches: d.branches.iter().map(Branch::to_string).collect(),
+                branches: d.branches().iter().copied().map(label).collect(),
                 degenerate: d.degenerate,
             })
             .collect()
@@ -438,8 +461,8 @@ fn ik_output(result: &IkResult, nearest: Option<Option<IkSolution>>) -> IkOutput
         n.and_then(|s| {
             distinct
                 .iter()
-                .find(|d| d.branches.contains(&s.branch))
-                .and_then(first_label)
+                .find(|d| d.branches().contains(&s.branch))
+                .map(Distinct::label)
         })
     });
     IkOutput {
@@ -447,11 +470,26 @@ fn ik_output(result: &IkResult, nearest: Option<Option<IkSolution>>) -> IkOutput
         reason: unreachable.map(|u| u.to_string()),
         reason_code: unreachable.map(reason_code),
         solutions: distinct.iter().map(|d| d.q).collect(),
-        branches: distinct.iter().filter_map(first_label).collect(),
+        branches: distinct.iter().map(Distinct::label).collect(),
         merged,
         degenerate: result.is_degenerate(),
         nearest: nearest.map(|n| n.map(|s| s.q)),
         nearest_branch,
+    }
+}
+
+/// The branch's label, as its `Display` prints it (`left/up/down`), without allocating.
+fn label(branch: Branch) -> &'static str {
+    use kinematics::{Elbow as E, Shoulder as S, Wrist as W};
+    match (branch.shoulder, branch.elbow, branch.wrist) {
+        (S::Left, E::Up, W::Up) => "left/up/up",
+        (S::Left, E::Up, W::Down) => "left/up/down",
+        (S::Left, E::Down, W::Up) => "left/down/up",
+        (S::Left, E::Down, W::Down) => "left/down/down",
+        (S::Right, E::Up, W::Up) => "right/up/up",
+        (S::Right, E::Up, W::Down) => "right/up/down",
+        (S::Right, E::Down, W::Up) => "right/down/up",
+        (S::Right, E::Down, W::Down) => "right/down/down",
     }
 }
 
@@ -600,4 +638,16 @@ fn isometry(t: &[Vec<f64>]) -> Result<Isometry3<f64>> {
     let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
     let translation = Translation3::from(Vector3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]));
     Ok(Isometry3::from_parts(translation, rotation))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_are_the_display_of_every_branch() {
+        for branch in Branch::ALL {
+            assert_eq!(label(branch), branch.to_string());
+        }
+    }
 }
