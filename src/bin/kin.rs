@@ -380,7 +380,7 @@ fn input_pose(input: &IkInput) -> Result<Isometry3<f64>> {
             let [roll, pitch, yaw] = fixed::<3>(rpy, "rpy")?;
             Ok(Isometry3::from_parts(
                 translation,
-                base_from_tool0_rotation_rpy(roll, pitch, yaw),
+                rotation_from_rpy(roll, pitch, yaw),
             ))
         }
         (None, Some(_), None, None) => {
@@ -410,7 +410,7 @@ fn unit_quaternion(values: &[f64]) -> Result<UnitQuaternion<f64>> {
 }
 
 /// URDF/ROS fixed-axis roll-pitch-yaw (rad): `R = Rz(yaw) Ry(pitch) Rx(roll)`.
-fn base_from_tool0_rotation_rpy(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
+fn rotation_from_rpy(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
     let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
         * Rotation3::from_axis_angle(&Vector3::y_axis(), pitch)
         * Rotation3::from_axis_angle(&Vector3::x_axis(), roll);
