@@ -70,13 +70,15 @@ pub fn controller_model(scene: &Scene, cell: &Cell) -> Result<UrModel, RunError>
         Ok(worst)
     };
     let name = scene.robot.model.as_str();
-    let model = UrModel::by_name(name).ok_or_else(|| RunError::ModelMismatch {
-        scene: source_path(scene),
-        model: name.to_string(),
-        urdf: scene.robot.urdf.clone(),
-        mismatch_mm: f64::NAN,
-        q: poses[0],
-        matches: None,
+    let model = UrModel::by_name(name).ok_or_else(|| {
+        RunError::ModelMismatch(Box::new(ModelMismatch {
+            scene: source_path(scene),
+            model: name.to_string(),
+            urdf: scene.robot.urdf.clone(),
+            mismatch_mm: f64::NAN,
+            q: poses[0],
+            matches: None,
+        }))
     })?;
     let (mismatch, q) = worst(&model)?;
     if mismatch > MODEL_MISMATCH_M {
@@ -90,14 +92,14 @@ pub fn controller_model(scene: &Scene, cell: &Cell) -> Result<UrModel, RunError>
                 break;
             }
         }
-        return Err(RunError::ModelMismatch {
+        return Err(RunError::ModelMismatch(Box::new(ModelMismatch {
             scene: source_path(scene),
             model: name.to_string(),
             urdf: scene.robot.urdf.clone(),
             mismatch_mm: mismatch * 1e3,
             q,
             matches,
-        });
+        })));
     }
     Ok(model.with_tool(cell.tool0_from_tcp()))
 }
@@ -149,26 +151,8 @@ pub enum RunError {
     #[error(transparent)]
     Sim(#[from] sim::SimError),
     /// The robot URDF is not the arm `robot.model` names: their flange poses disagree.
-    #[error(
-        "{}: robot.model: the {model} DH model's flange is {mismatch_mm:.1} mm from robot.urdf's ({}) at q = {q:.2?} rad{}",
-        scene.display(),
-        urdf.display(),
-        match matches { Some(m) => format!(": the URDF is a {m}, set robot.model = \"{m}\""), None => String::from(": the URDF matches none of the known UR arms") }
-    )]
-    ModelMismatch {
-        /// The scene file.
-        scene: std::path::PathBuf,
-        /// The model `robot.model` names.
-        model: String,
-        /// The robot URDF.
-        urdf: std::path::PathBuf,
-        /// The worst disagreement over the checked poses, mm.
-        mismatch_mm: f64,
-        /// The pose where it is worst.
-        q: [f64; 6],
-        /// The known model the URDF does match, if one does.
-        matches: Option<&'static str>,
-    },
+    #[error(transparent)]
+    ModelMismatch(Box<ModelMismatch>),
     /// The robot URDF has no chain from `base_link` to the flange link for the check.
     #[error("{}: robot.urdf: {source}", scene.display())]
     Chain {
@@ -185,6 +169,29 @@ pub enum RunError {
         /// What failed.
         source: runner::MissionError,
     },
+}
+
+/// The robot URDF is not the arm `robot.model` names ([`RunError::ModelMismatch`]).
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{}: robot.model: the {model} DH model's flange is {mismatch_mm:.1} mm from robot.urdf's ({}) at q = {q:.2?} rad{}",
+    scene.display(),
+    urdf.display(),
+    match matches { Some(m) => format!(": the URDF is a {m}, set robot.model = \"{m}\""), None => String::from(": the URDF matches none of the known UR arms") }
+)]
+pub struct ModelMismatch {
+    /// The scene file.
+    pub scene: std::path::PathBuf,
+    /// The model `robot.model` names.
+    pub model: String,
+    /// The robot URDF.
+    pub urdf: std::path::PathBuf,
+    /// The worst disagreement over the checked poses, mm.
+    pub mismatch_mm: f64,
+    /// The pose where it is worst.
+    pub q: [f64; 6],
+    /// The known model the URDF does match, if one does.
+    pub matches: Option<&'static str>,
 }
 
 /// Watches a run: called after every physics step with the cell, and told the task and phase

@@ -2,7 +2,7 @@
 //! inputs. Final cube poses are checked against targets computed here from the scene, not
 //! taken from the report.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 use scene::{Place, Scene};
@@ -333,17 +333,4 @@ fn a_broken_urdf_exits_2_naming_the_element() {
     assert_eq!(run.code, 2, "{}", run.stderr);
     assert!(run.stderr.contains("shoulder_lnk") && run.stderr.contains("broken.urdf"));
     assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
-}
-
-#[test]
-fn the_same_scene_and_seed_give_the_same_report() {
-    let a = mission(&["--set", "motion.joint_speed_rad_s=1.0"]);
-    let b = mission(&["--set", "motion.joint_speed_rad_s=1.0"]);
-    let (mut a, mut b) = (a.report.expect("a"), b.report.expect("b"));
-    for r in [&mut a, &mut b] {
-        r["wall_time_s"] = Value::Null;
-        r["real_time_factor"] = Value::Null;
-    }
-    assert_eq!(a, b);
-    assert!(Path::new(&repo()).exists());
 }

@@ -93,15 +93,10 @@ fn a_urdf_that_is_not_the_named_arm_is_refused_naming_both() {
     // In the library: a typed error with the numbers.
     let scene = default_with(&[format!("robot.urdf={:?}", urdf.display().to_string())]);
     match run_scene(&scene, 0) {
-        Err(RunError::ModelMismatch {
-            model,
-            mismatch_mm,
-            matches,
-            ..
-        }) => {
-            assert_eq!(model, "ur5");
-            assert!(mismatch_mm > 100.0, "{mismatch_mm} mm");
-            assert_eq!(matches, Some("ur10e"));
+        Err(RunError::ModelMismatch(m)) => {
+            assert_eq!(m.model, "ur5");
+            assert!(m.mismatch_mm > 100.0, "{} mm", m.mismatch_mm);
+            assert_eq!(m.matches, Some("ur10e"));
         }
         other => panic!("expected a model mismatch, got {other:?}"),
     }

@@ -20,11 +20,11 @@
 use kinematics::{Joints, UrModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use crate::all_finite;
 use crate::error::{PlanError, require_non_negative, require_positive};
 use crate::joint_move::{JointSample, JointSpeedLimits, Trajectory};
 use crate::profile::TrapezoidalProfile;
 use crate::singularity::{SingularityKind, SingularityMeasures};
+use crate::{all_finite, pose_is_finite};
 
 /// Options of a Cartesian move. `Default` gives the values in the field comments.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,11 +137,6 @@ pub struct CartesianMove {
     max_path_error_m: f64,
     max_orientation_error_rad: f64,
     peak_qd_rad_s: Joints,
-}
-
-pub(crate) fn pose_is_finite(pose: &Isometry3<f64>) -> bool {
-    pose.translation.vector.iter().all(|x| x.is_finite())
-        && pose.rotation.coords.iter().all(|x| x.is_finite())
 }
 
 impl CartesianMove {

@@ -211,7 +211,7 @@ pub fn plan_joint_move_to_pose(
     if !all_finite(&q_start) {
         return Err(PlanError::NonFinite { what: "q_start" });
     }
-    if !crate::cartesian::pose_is_finite(&base_from_tcp_goal) {
+    if !crate::pose_is_finite(&base_from_tcp_goal) {
         return Err(PlanError::NonFinite {
             what: "base_from_tcp_goal",
         });

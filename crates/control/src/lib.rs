@@ -85,3 +85,9 @@ pub const JOINT_NAMES: [&str; 6] = [
 pub(crate) fn all_finite(q: &Joints) -> bool {
     q.iter().all(|x| x.is_finite())
 }
+
+/// True when every number of `pose` is finite.
+pub(crate) fn pose_is_finite(pose: &nalgebra::Isometry3<f64>) -> bool {
+    pose.translation.vector.iter().all(|x| x.is_finite())
+        && pose.rotation.coords.iter().all(|x| x.is_finite())
+}

@@ -86,7 +86,7 @@ pub struct Scene {
     /// Time limits (`[limits]`, optional).
     pub limits: Limits,
     /// How a placement is judged (`[verdict]`, optional).
-    pub verdict: Verdict,
+    pub verdict: VerdictRules,
     /// Noise on what the controller is told about cube poses (`[perception]`, optional).
     pub perception: Perception,
     /// Random perturbation of the cubes' start poses (`[perturb]`, optional).
@@ -355,7 +355,7 @@ impl Default for Limits {
 
 /// `[verdict]`: when a placed cube counts as placed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Verdict {
+pub struct VerdictRules {
     /// Allowed horizontal distance from the target; default 0.005 m. Must be positive.
     pub tolerance_xy_m: f64,
     /// Allowed vertical distance from the target; default 0.003 m. Must be positive.
@@ -370,7 +370,7 @@ pub struct Verdict {
     pub disturb_tolerance_m: f64,
 }
 
-impl Default for Verdict {
+impl Default for VerdictRules {
     fn default() -> Self {
         Self {
             tolerance_xy_m: 0.005,

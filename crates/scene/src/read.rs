@@ -13,7 +13,7 @@ use toml::{Table as TomlTable, Value};
 use crate::keys;
 use crate::{
     Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
-    Scene, Table, Task, Verdict,
+    Scene, Table, Task, VerdictRules,
 };
 
 /// The largest `physics.solver_iterations` accepted.
@@ -246,9 +246,9 @@ fn limits(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Limits {
     limits
 }
 
-fn verdict(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Verdict {
-    let d = Verdict::default();
-    let verdict = Verdict {
+fn verdict(mut f: Fields<'_>, out: &mut Vec<Problem>) -> VerdictRules {
+    let d = VerdictRules::default();
+    let verdict = VerdictRules {
         tolerance_xy_m: f.or("tolerance_xy_m", d.tolerance_xy_m, out),
         tolerance_z_m: f.or("tolerance_z_m", d.tolerance_z_m, out),
         tilt_tolerance_deg: f.or("tilt_tolerance_deg", d.tilt_tolerance_deg, out),
@@ -695,62 +695,15 @@ pub(crate) fn closest<'k>(key: &str, known: &[&'k str]) -> Option<&'k str> {
     let limit = (key.chars().count() / 3).clamp(1, 3);
     known
         .iter()
-        .map(|k| (edit_distance(key, k), *k))
+        .map(|k| (strsim::osa_distance(key, k), *k))
         .filter(|(d, _)| *d <= limit)
         .min()
         .map(|(_, k)| k)
 }
 
-/// Edit distance in characters (optimal string alignment: insertions, deletions,
-/// substitutions and swaps of neighbours each cost 1, so `tabel` is 1 from `table`).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let width = b.len() + 1;
-    // d[i * width + j] = distance between a[..i] and b[..j]
-    let mut d: Vec<usize> = vec![0; (a.len() + 1) * width];
-    let at = |i: usize, j: usize| i * width + j;
-    for i in 0..=a.len() {
-        if let Some(x) = d.get_mut(at(i, 0)) {
-            *x = i;
-        }
-    }
-    for j in 0..=b.len() {
-        if let Some(x) = d.get_mut(at(0, j)) {
-            *x = j;
-        }
-    }
-    let get = |d: &[usize], i: usize, j: usize| d.get(at(i, j)).copied().unwrap_or(usize::MAX / 2);
-    for (i, ca) in a.iter().enumerate() {
-        for (j, cb) in b.iter().enumerate() {
-            let (i1, j1) = (i + 1, j + 1);
-            let mut best = (get(&d, i, j) + usize::from(ca != cb))
-                .min(get(&d, i, j1) + 1)
-                .min(get(&d, i1, j) + 1);
-            if i > 0 && j > 0 && a.get(i - 1) == Some(cb) && b.get(j - 1) == Some(ca) {
-                best = best.min(get(&d, i - 1, j - 1) + 1);
-            }
-            if let Some(x) = d.get_mut(at(i1, j1)) {
-                *x = best;
-            }
-        }
-    }
-    get(&d, a.len(), b.len())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_is_levenshtein() {
-        assert_eq!(edit_distance("mass_kg", "mass_kg"), 0);
-        assert_eq!(edit_distance("mass_kgg", "mass_kg"), 1);
-        assert_eq!(edit_distance("mas_kq", "mass_kg"), 2);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("tabel", "table"), 1);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-    }
 
     #[test]
     fn suggests_only_near_keys() {
@@ -760,6 +713,8 @@ mod tests {
         assert_eq!(closest("mass_g", &known), Some("mass_kg"));
         assert_eq!(closest("frction", &known), Some("friction"));
         assert_eq!(closest("colour", &known), None);
+        // A swap of neighbours is one edit (optimal string alignment), as a typo is.
+        assert_eq!(closest("tabel", &["table", "tables"]), Some("table"));
     }
 
     #[test]

@@ -126,7 +126,7 @@ fn base_scene_loads_with_documented_defaults() {
     assert_eq!(scene.gripper.tcp_link, "rg2_tcp");
     assert_eq!(scene.motion, Motion::default());
     assert_eq!(scene.limits, Limits::default());
-    assert_eq!(scene.verdict, Verdict::default());
+    assert_eq!(scene.verdict, VerdictRules::default());
     assert_eq!(scene.perception, Perception::default());
     assert_eq!(scene.perturb, Perturb::default());
     assert_eq!(scene.tables["left"].top_z_m, 0.70);

@@ -118,27 +118,23 @@ fn the_default_scene_is_the_seed_cell() {
     let text = std::fs::read_to_string(repo().join("scenes/default.toml")).unwrap_or_default();
     assert!(text.contains("urdf = \"../assets/ur5/ur5.urdf\""));
     assert!(text.contains("urdf = \"../assets/rg2/rg2.urdf\""));
-    // Without overrides the URDFs resolve against scenes/, to absolute paths.
-    let as_written = Scene::load(&repo().join("scenes/default.toml"), &[]);
-    if let Err(SceneError::Problems { problems, .. }) = &as_written {
-        assert!(problems.iter().all(is_missing_asset), "{problems:?}");
-    }
-    let urdf = match &as_written {
-        Ok(s) => s.robot.urdf.clone(),
-        Err(_) => PathBuf::new(),
-    };
-    if as_written.is_ok() {
-        assert!(
-            urdf.is_absolute() && urdf.ends_with("assets/ur5/ur5.urdf"),
-            "{}",
-            urdf.display()
-        );
-        assert!(
-            !urdf
-                .components()
-                .any(|c| c == std::path::Component::ParentDir)
-        );
-    }
+    // Without overrides the URDFs resolve against scenes/, to absolute paths (the assets are
+    // in the repository, so the scene as written must load).
+    let as_written =
+        Scene::load(&repo().join("scenes/default.toml"), &[]).unwrap_or_else(|e| panic!("{e}"));
+    let urdf = &as_written.robot.urdf;
+    assert!(
+        urdf.is_absolute() && urdf.ends_with("assets/ur5/ur5.urdf"),
+        "{}",
+        urdf.display()
+    );
+    assert!(
+        !urdf
+            .components()
+            .any(|c| c == std::path::Component::ParentDir),
+        "{}",
+        urdf.display()
+    );
 
     let scene = load_with_stubs("default.toml");
 
