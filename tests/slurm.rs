@@ -585,13 +585,13 @@ fn a_sweep_sharded_on_slurm_merges_into_the_unsharded_sweep() {
         .flat_map(|j| cluster.job_states(j))
         .collect();
     assert_eq!(states.len(), SHARDS + 1, "jobs: {states:?}\n{}", job_logs());
-    for (job, state, exit) in &states {
-        assert!(
-            state == "COMPLETED" && exit == "0:0",
-            "job {job} is {state}, exit code {exit}\n{}",
-            job_logs()
-        );
-    }
+    assert!(
+        states
+            .iter()
+            .all(|(_, state, exit)| state == "COMPLETED" && exit == "0:0"),
+        "not every job completed with exit code 0:0 (job, state, exit code): {states:?}\n{}",
+        job_logs()
+    );
 
     // The same grid in one process, from the same directory (sweep.json holds the scene path).
     let reference = run(Command::new(sweep)
