@@ -1,8 +1,11 @@
-//! The root package: the command-line plumbing every binary (`mission`, `sweep`, `kin`) shares.
+//! The root package: the command-line plumbing every binary (`mission`, `sweep`, `kin`,
+//! `quality`) shares.
 //!
 //! It owns the `--scene FILE` / `--set KEY=VALUE` arguments ([`SceneArgs`]), the exit codes
-//! (0 pass, 1 mission failed, 2 could not run, as ripgrep's 0/1/2) and the way a could-not-run
-//! error is printed: one line per cause on stderr, each prefixed with the program's name.
+//! (0 pass, 1 mission failed, 2 could not run, as ripgrep's 0/1/2), the way a could-not-run
+//! error is printed (one line per cause on stderr, each prefixed with the program's name), the
+//! log set-up ([`init_logging`]: `RUST_LOG`, colour only on a terminal and never with
+//! `NO_COLOR`) and the version string with the git commit ([`VERSION`]).
 //! It knows nothing of what the binaries do with a scene.
 
 pub mod plots;
@@ -12,9 +15,87 @@ pub mod replay;
 pub mod run;
 pub mod sweep;
 
+use std::ffi::OsStr;
+use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
 use scene::{Scene, SceneError};
+
+/// The version every binary prints for `--version`: the package's version and the git commit
+/// it was built from, `0.1.0 (934c0e2)`; `-dirty` after the hash when the work tree had
+/// changes, `unknown` when the build had no git or no `.git` (see `build.rs`).
+pub const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("UR5CELL_GIT_COMMIT"),
+    ")"
+);
+
+/// Why the log could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// `RUST_LOG` is not a filter `tracing_subscriber::EnvFilter` accepts.
+    #[error(
+        "RUST_LOG={value:?}: not a log filter ({reason}); use a level (error, warn, info, debug, trace) or target=level directives separated by commas"
+    )]
+    BadFilter {
+        /// The variable's value.
+        value: String,
+        /// The parser's reason.
+        reason: String,
+    },
+    /// `RUST_LOG` is not valid UTF-8.
+    #[error("RUST_LOG is not valid UTF-8")]
+    NotUnicode,
+}
+
+/// Whether the log is coloured: only when stderr is a terminal, and never when `NO_COLOR` is
+/// set to anything but the empty string (<https://no-color.org>).
+pub fn log_colour(stderr_is_terminal: bool, no_color: Option<&OsStr>) -> bool {
+    stderr_is_terminal && no_color.is_none_or(OsStr::is_empty)
+}
+
+/// The log filter: `RUST_LOG` when it is set and not empty, else `default` (`info`, `error`).
+/// A `RUST_LOG` that does not parse is an error, not a silent fallback.
+pub fn log_filter(
+    rust_log: Option<&OsStr>,
+    default: &str,
+) -> Result<tracing_subscriber::EnvFilter, LogError> {
+    let given = match rust_log {
+        Some(value) if !value.is_empty() => Some(value.to_str().ok_or(LogError::NotUnicode)?),
+        _ => None,
+    };
+    match given {
+        Some(value) => {
+            tracing_subscriber::EnvFilter::try_new(value).map_err(|e| LogError::BadFilter {
+                value: value.to_string(),
+                reason: e.to_string(),
+            })
+        }
+        None => Ok(tracing_subscriber::EnvFilter::new(default)),
+    }
+}
+
+/// Sets up every binary's log on stderr: the filter of [`log_filter`] (`RUST_LOG`, else
+/// `default`), no timestamps or targets, colour as [`log_colour`] says. Call it once, right
+/// after parsing the arguments; a bad `RUST_LOG` is an error for [`exit_could_not_run`].
+/// A second call keeps the first set-up.
+pub fn init_logging(default: &str) -> Result<(), LogError> {
+    let filter = log_filter(std::env::var_os("RUST_LOG").as_deref(), default)?;
+    let colour = log_colour(
+        std::io::stderr().is_terminal(),
+        std::env::var_os("NO_COLOR").as_deref(),
+    );
+    // Err only when a subscriber is already set: that one stays.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(colour)
+        .with_target(false)
+        .without_time()
+        .try_init();
+    Ok(())
+}
 
 /// Exit code: the run passed (every mission's verdict is a pass).
 pub const EXIT_PASS: i32 = 0;
@@ -155,6 +236,43 @@ mod tests {
                 "s.toml: cubes.red.size_m: must be positive, got -0.05",
                 "s.toml: robot: missing key",
             ]
+        );
+    }
+
+    #[test]
+    fn colour_only_on_a_terminal_and_never_with_no_color() {
+        assert!(log_colour(true, None));
+        assert!(!log_colour(false, None));
+        assert!(!log_colour(true, Some(OsStr::new("1"))));
+        assert!(!log_colour(false, Some(OsStr::new("1"))));
+        // no-color.org: an empty NO_COLOR does not count.
+        assert!(log_colour(true, Some(OsStr::new(""))));
+    }
+
+    #[test]
+    fn a_malformed_rust_log_is_an_error_naming_it() {
+        for bad in ["[[[", "info,runner=loud", "=debug"] {
+            let err = log_filter(Some(OsStr::new(bad)), "info").err();
+            let text = err.map(|e| e.to_string()).unwrap_or_default();
+            assert!(text.starts_with("RUST_LOG="), "{bad}: {text:?}");
+            assert!(text.contains(bad), "{bad}: {text:?}");
+        }
+        for good in ["debug", "runner=debug,sim=warn", "error", "off"] {
+            assert!(log_filter(Some(OsStr::new(good)), "info").is_ok(), "{good}");
+        }
+        assert!(log_filter(None, "info").is_ok());
+        assert!(log_filter(Some(OsStr::new("")), "error").is_ok());
+    }
+
+    #[test]
+    fn the_version_names_the_commit() {
+        let (number, commit) = VERSION.split_once(' ').unwrap_or_default();
+        assert_eq!(number, env!("CARGO_PKG_VERSION"));
+        let commit = commit.trim_start_matches('(').trim_end_matches(')');
+        let hash = commit.trim_end_matches("-dirty");
+        assert!(
+            commit == "unknown" || (hash.len() >= 7 && hash.chars().all(|c| c.is_ascii_hexdigit())),
+            "{VERSION}"
         );
     }
 

@@ -8,7 +8,8 @@
 //! - `cube_heights`: every cube's height over time, in its colour.
 //!
 //! Time plots mark the task starts (grey), mission starts (black) and failures (red) with
-//! vertical lines. Text needs a TrueType font, looked for at run time: `$UR5CELL_FONT`, then
+//! vertical lines, each failure labelled with its kind at the top of its line. Text needs a
+//! TrueType font, looked for at run time: `$UR5CELL_FONT` (alone: a bad one is an error), else
 //! the usual DejaVu / Liberation paths, then any `.ttf` under `/usr/share/fonts` (Debian:
 //! `fonts-dejavu-core`).
 
@@ -43,6 +44,14 @@ pub enum PlotError {
         "no TrueType font for the plots' text: set UR5CELL_FONT=FILE.ttf or install one (Debian: fonts-dejavu-core)"
     )]
     NoFont,
+    /// `UR5CELL_FONT` is set but names a file that is missing, unreadable or not a font.
+    #[error("UR5CELL_FONT={}: {reason}", path.display())]
+    FontVariable {
+        /// The file the variable names.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The recording has no frame.
     #[error("the recording is empty: nothing to plot")]
     Empty,
@@ -64,34 +73,70 @@ pub enum PlotError {
     },
 }
 
+/// The environment variable that names the plots' font file.
+pub const FONT_VARIABLE: &str = "UR5CELL_FONT";
+
+/// What the font lookup found, once per process.
+#[derive(Debug, Clone)]
+enum FontLookup {
+    /// Registered from this file.
+    Found(PathBuf),
+    /// [`FONT_VARIABLE`] names a file that cannot be used (why).
+    BadVariable(PathBuf, String),
+    /// No usable font anywhere.
+    None,
+}
+
 /// Registers a TrueType font as [`FONT`] for plotters (once per process); required before
 /// drawing any text, SVG included. Returns the font file used.
+///
+/// `$UR5CELL_FONT`, when set and not empty, is the only file tried: one that is missing,
+/// unreadable or not a font is [`PlotError::FontVariable`], never a silent fallback. Else
+/// the [`FONT_CANDIDATES`], then any `.ttf` under `/usr/share/fonts`; none is
+/// [`PlotError::NoFont`].
 pub fn register_font() -> Result<PathBuf, PlotError> {
-    static FONT_FILE: OnceLock<Option<PathBuf>> = OnceLock::new();
-    FONT_FILE
-        .get_or_init(|| {
-            for path in font_files() {
-                let Ok(bytes) = std::fs::read(&path) else {
-                    continue;
-                };
-                // plotters keeps fonts for the whole process: leaking one file is intended.
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok() {
-                    return Some(path);
-                }
+    static LOOKUP: OnceLock<FontLookup> = OnceLock::new();
+    match LOOKUP.get_or_init(find_and_register_font) {
+        FontLookup::Found(path) => Ok(path.clone()),
+        FontLookup::BadVariable(path, reason) => Err(PlotError::FontVariable {
+            path: path.clone(),
+            reason: reason.clone(),
+        }),
+        FontLookup::None => Err(PlotError::NoFont),
+    }
+}
+
+/// Registers `bytes` as [`FONT`]; whether plotters could read them as a font.
+fn register_font_bytes(bytes: Vec<u8>) -> bool {
+    // plotters keeps fonts for the whole process: leaking one file is intended.
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok()
+}
+
+fn find_and_register_font() -> FontLookup {
+    if let Some(path) = std::env::var_os(FONT_VARIABLE).filter(|v| !v.is_empty()) {
+        let path = PathBuf::from(path);
+        return match std::fs::read(&path).map(register_font_bytes) {
+            Err(e) => FontLookup::BadVariable(path, format!("cannot read the font file: {e}")),
+            Ok(true) => FontLookup::Found(path),
+            Ok(false) => {
+                FontLookup::BadVariable(path, "not a TrueType or OpenType font".to_string())
             }
-            None
-        })
-        .clone()
-        .ok_or(PlotError::NoFont)
+        };
+    }
+    for path in font_files() {
+        let Ok(bytes) = std::fs::read(&path) else {
+            continue;
+        };
+        if register_font_bytes(bytes) {
+            return FontLookup::Found(path);
+        }
+    }
+    FontLookup::None
 }
 
 fn font_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::env::var_os("UR5CELL_FONT")
-        .map(PathBuf::from)
-        .into_iter()
-        .collect();
-    files.extend(FONT_CANDIDATES.iter().map(PathBuf::from));
+    let mut files: Vec<PathBuf> = FONT_CANDIDATES.iter().map(PathBuf::from).collect();
     let mut stack = vec![PathBuf::from("/usr/share/fonts")];
     let mut found = Vec::new();
     while let Some(dir) = stack.pop() {

@@ -12,11 +12,30 @@ use clap::Parser;
 use runner::Verdict;
 use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
 use ur5cell::run::{RunReport, run_scene, run_scene_observed};
-use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run};
+use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging};
+
+/// The most runs `--bench` takes (a bound clap can print).
+const MAX_BENCH_RUNS: u64 = 100_000;
+
+/// Exit codes and environment variables, after the options in `--help`.
+const AFTER_HELP: &str = "\
+Exit codes:
+  0  every mission passed (--plan: every mission can be planned; --bench: every run passed)
+  1  a mission failed its verdict (--plan: a mission was refused)
+  2  the run could not happen: bad argument, scene, URDF, output path or environment
+     variable; one line per problem on stderr, naming the file and key
+
+Environment:
+  RUST_LOG      log filter on stderr (tracing EnvFilter: a level such as debug, or
+                target=level,...); default info, error with --quiet; a malformed value is exit 2
+  NO_COLOR      set and not empty: no colour in the log (colour only when stderr is a terminal)
+  UR5CELL_FONT  TrueType font file for the text of --plots (default: DejaVu Sans, Liberation
+                Sans or another font under /usr/share/fonts); set but missing or unreadable is
+                exit 2 before anything runs";
 
 /// Run the pick-and-place missions of a scene in the rapier3d cell.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(name = "mission", version = ur5cell::VERSION, about, after_help = AFTER_HELP)]
 struct Args {
     #[command(flatten)]
     scene: SceneArgs,
@@ -70,24 +89,23 @@ struct Args {
     #[arg(long, conflicts_with_all = ["bench", "record", "replay", "plots", "report"])]
     plan: bool,
 
-    /// Benchmark: run the scene N times (one core, nothing recorded) and print the median
-    /// wall time, real-time factor and steps per second; exit 0 if every run passed
-    #[arg(long, value_name = "N")]
+    /// Benchmark: run the scene N times (N >= 1; one core, nothing recorded or written) and
+    /// print the median wall time, real-time factor and steps per second; exit 0 if every
+    /// run passed
+    #[arg(
+        long,
+        value_name = "N",
+        value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=MAX_BENCH_RUNS),
+        conflicts_with_all = ["record", "replay", "plots", "report", "plan"]
+    )]
     bench: Option<usize>,
 }
 
 fn main() {
     let args = Args::parse();
-    let filter = if args.quiet { "error" } else { "info" };
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(filter)),
-        )
-        .with_writer(std::io::stderr)
-        .with_target(false)
-        .without_time()
-        .init();
+    if let Err(e) = init_logging(if args.quiet { "error" } else { "info" }) {
+        exit_could_not_run(e);
+    }
     if args.plan {
         match plan(&args) {
             Ok(pass) => std::process::exit(if pass { EXIT_PASS } else { EXIT_FAIL }),
@@ -153,6 +171,8 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
     if let Some(dir) = &args.plots {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("--plots {}: cannot create the folder", dir.display()))?;
+        // The plots' font (a bad UR5CELL_FONT, or none at all) is checked before the run.
+        ur5cell::plots::register_font()?;
     }
     Ok(())
 }

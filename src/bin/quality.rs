@@ -6,12 +6,25 @@ use std::path::PathBuf;
 
 use clap::Parser;
 use ur5cell::quality::{Options, default_root, run};
-use ur5cell::{EXIT_FAIL, EXIT_PASS, exit_could_not_run};
+use ur5cell::{EXIT_FAIL, EXIT_PASS, exit_could_not_run, init_logging};
+
+/// Exit codes and environment variables, after the options in `--help`.
+const AFTER_HELP: &str = "\
+Exit codes:
+  0  every check passed
+  1  a check missed its bound
+  2  the suite could not run: bad argument, a scene that does not load, unwritable --json,
+     or a bad environment variable; one line per problem on stderr
+
+Environment:
+  RUST_LOG  log filter on stderr (tracing EnvFilter: a level such as debug, or
+            target=level,...); default error; a malformed value is exit 2
+  NO_COLOR  set and not empty: no colour in the log (colour only when stderr is a terminal)";
 
 /// Run the quality suite: placement, grip thresholds against Coulomb, in-hand motion, body
 /// order, stack outcomes, the random-scene pass rate and determinism.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(name = "quality", version = ur5cell::VERSION, about, after_help = AFTER_HELP)]
 struct Args {
     /// Override a value in every scene of the suite (repeatable): --set physics.dt_s=0.004
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -41,13 +54,9 @@ struct Args {
 
 fn main() {
     let args = Args::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("error")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    if let Err(e) = init_logging("error") {
+        exit_could_not_run(e);
+    }
     let root = args.root.clone().unwrap_or_else(default_root);
     let mut options = if args.full {
         Options::full(root)

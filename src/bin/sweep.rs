@@ -18,7 +18,28 @@ use ur5cell::sweep::{
     ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, run_plan,
     summarize, threshold_json, write_outputs,
 };
-use ur5cell::{EXIT_COULD_NOT_RUN, EXIT_FAIL, EXIT_PASS, SceneArgs, program_name};
+use ur5cell::{
+    EXIT_COULD_NOT_RUN, EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging,
+    program_name,
+};
+
+/// Exit codes and environment variables, after the options in `--help`.
+const AFTER_HELP: &str = "\
+Exit codes:
+  0  the sweep ran (whatever its runs' verdicts; runs that could not run are `error` rows)
+     and, with --find-threshold, every search found a threshold
+  1  a --find-threshold range did not bracket a threshold
+  2  the sweep could not run: bad argument, unknown key, scene that does not load,
+     unwritable output, shards that do not merge, or a bad environment variable; one line
+     per problem on stderr
+
+Environment:
+  RUST_LOG      log filter on stderr (tracing EnvFilter: a level such as debug, or
+                target=level,...); default error; a malformed value is exit 2
+  NO_COLOR      set and not empty: no colour in the log (colour only when stderr is a terminal)
+  UR5CELL_FONT  TrueType font file for the text of success.png (default: DejaVu Sans,
+                Liberation Sans or another font under /usr/share/fonts, else no text and a
+                warning); set but missing or unreadable is exit 2 before anything runs";
 
 /// Sweep scene parameters over a grid and seeds, and learn where the cell stops working.
 ///
@@ -27,7 +48,13 @@ use ur5cell::{EXIT_COULD_NOT_RUN, EXIT_FAIL, EXIT_PASS, SceneArgs, program_name}
 /// DIR/success.svg and DIR/success.png and DIR/sweep.json; identical for any --jobs and for
 /// shards merged, except the wall_time_s column.
 #[derive(Debug, Parser)]
-#[command(version, about, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "sweep",
+    version = ur5cell::VERSION,
+    about,
+    after_help = AFTER_HELP,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -123,15 +150,15 @@ struct RunArgs {
 
 fn main() {
     let cli = Cli::parse();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("error")),
-        )
-        .with_writer(std::io::stderr)
-        .with_target(false)
-        .without_time()
-        .init();
+    if let Err(e) = init_logging("error") {
+        exit_could_not_run(e);
+    }
+    // Every sweep draws success.png: a UR5CELL_FONT that cannot be used stops it before
+    // anything runs (no font at all only drops the PNG's text, with a warning).
+    if let Err(e @ ur5cell::plots::PlotError::FontVariable { .. }) = ur5cell::plots::register_font()
+    {
+        exit_could_not_run(e);
+    }
     let code = match &cli.command {
         Some(Command::Merge(args)) => merge_shards(args),
         None => sweep(&cli.run),

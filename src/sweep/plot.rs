@@ -65,14 +65,16 @@ pub fn plot_png(
     summaries: &[PointSummary],
 ) -> Result<(Vec<u8>, Vec<String>), String> {
     let mut warnings = Vec::new();
-    let text = if font_registered() {
-        Text::Font
-    } else {
-        warnings.push(format!(
-            "no TrueType font for {PLOT_PNG_FILE}'s text, drawn without it: set UR5CELL_FONT=FILE.ttf \
-             or install one (Debian: fonts-dejavu-core)"
-        ));
-        Text::Skip
+    let text = match crate::plots::register_font() {
+        Ok(_) => Text::Font,
+        Err(crate::plots::PlotError::NoFont) => {
+            warnings.push(format!(
+                "no TrueType font for {PLOT_PNG_FILE}'s text, drawn without it: set UR5CELL_FONT=FILE.ttf \
+                 or install one (Debian: fonts-dejavu-core)"
+            ));
+            Text::Skip
+        }
+        Err(e) => return Err(e.to_string()),
     };
     Ok((png_with(text, manifest, summaries)?, warnings))
 }
@@ -104,12 +106,6 @@ fn png_with(
         writer.finish().map_err(|e| e.to_string())?;
     }
     Ok(png_bytes)
-}
-
-/// Registers the plots' TrueType font for [`FAMILY`] once (the lookup of
-/// [`crate::plots::register_font`]); whether one was found.
-fn font_registered() -> bool {
-    crate::plots::register_font().is_ok()
 }
 
 /// How a [`TextBackend`] handles text.
