@@ -3,13 +3,17 @@
 //!
 //! The x axis is the first parameter's value when every value is a number (in log scale when
 //! they are all positive and span a factor of 20 or more), else its values in sweep order. With
-//! at most 12 distinct values the ticks are at the values themselves.
+//! at most 12 distinct values every value is a tick (with a grid line; labels that would run
+//! into each other are staggered over up to 3 rows), and round values between them (1, 2, 5
+//! times a power of ten) are lighter ticks where their labels fit; with more, the ticks are at
+//! round values only.
 //!
 //! Text: the SVG's labels are `<text>` elements laid out with a fixed estimate of the glyph
 //! width, so the SVG is the same on every machine whatever fonts it has. The PNG's text is
 //! rasterised with a TrueType font found at run time (`$UR5CELL_FONT`, else DejaVu Sans,
 //! Liberation Sans, FreeSans or Noto Sans in the usual places, else any `.ttf` under
-//! `/usr/share/fonts`); with none, the PNG is drawn without text and a warning says so.
+//! `/usr/share/fonts`); with none, the PNG is drawn without text and a warning says so. A set
+//! `UR5CELL_FONT` that cannot be used is an error, not a fallback.
 
 use std::ops::Range;
 
@@ -30,6 +34,23 @@ pub const PLOT_PNG_FILE: &str = "success.png";
 const SIZE: (u32, u32) = (900, 560);
 /// With at most this many distinct x values, ticks are at the values.
 const MAX_VALUE_TICKS: usize = 12;
+/// Rows of tick labels at most (staggered when labels would touch): enough for every value.
+const MAX_TICK_ROWS: usize = MAX_VALUE_TICKS;
+/// A value's tick label longer than this is rounded (to as few significant digits, at least
+/// [`MIN_TICK_DIGITS`], as keep the values' labels apart).
+const LONG_TICK_LABEL: usize = 8;
+/// Significant digits of a rounded tick label, at least.
+const MIN_TICK_DIGITS: usize = 4;
+/// Space between two tick labels of a row, px.
+const TICK_GAP_PX: i32 = 6;
+/// Height of a row of tick labels, px.
+const TICK_ROW_PX: i32 = 16;
+/// Plot margin, px.
+const MARGIN_PX: i32 = 15;
+/// Width of the y label area, px.
+const Y_LABEL_AREA_PX: i32 = 60;
+/// Height of the x label area with one row of tick labels, px.
+const X_LABEL_AREA_PX: i32 = 50;
 /// Values spanning at least this factor (all positive) get a log axis.
 const LOG_AXIS_RATIO: f64 = 20.0;
 /// The font family every label uses.
@@ -232,11 +253,21 @@ enum Axis {
     Categories,
 }
 
+/// An x tick: where, its label, and whether it is a major one (a grid line and a label that is
+/// always drawn) or a lighter one between them (labelled only where the label fits).
+#[derive(Debug, Clone, PartialEq)]
+struct Tick {
+    x: f64,
+    label: String,
+    major: bool,
+}
+
 /// The plot's data: the x axis and one series per combination of the other parameters.
 struct Layout {
     axis: Axis,
     x_range: Range<f64>,
-    ticks: Vec<(f64, String)>,
+    /// Major ticks first, each kind in x order.
+    ticks: Vec<Tick>,
     series: Vec<Series>,
 }
 
@@ -298,21 +329,69 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
             distinct.push((*x, v.clone()));
         }
     }
-    let ticks = if distinct.len() <= MAX_VALUE_TICKS {
-        distinct
+    if let Some(numbers) = &numbers {
+        shorten_labels(&mut distinct, numbers, &first);
+    }
+    let major = |(x, label): (f64, String)| Tick {
+        x,
+        label,
+        major: true,
+    };
+    let mut ticks: Vec<Tick> = if distinct.len() <= MAX_VALUE_TICKS {
+        // Every value, and the round values in the whole visible range between them.
+        let round = match axis {
+            Axis::Categories => Vec::new(),
+            Axis::Linear => nice_ticks(x_range.start, x_range.end)
+                .into_iter()
+                .map(|t| (t, super::values::format_number(t)))
+                .collect(),
+            Axis::Log => log_ticks(x_range.start, x_range.end),
+        };
+        let close = 1e-9 * (x_range.end - x_range.start).abs().max(1e-300);
+        let minor: Vec<Tick> = round
+            .into_iter()
+            .filter(|(x, _)| distinct.iter().all(|(d, _)| (d - x).abs() > close))
+            .map(|(x, label)| Tick {
+                x,
+                label,
+                major: false,
+            })
+            .collect();
+        distinct.into_iter().map(major).chain(minor).collect()
     } else {
         match axis {
             Axis::Categories => {
                 let every = first.len().div_ceil(MAX_VALUE_TICKS);
-                distinct.into_iter().step_by(every.max(1)).collect()
+                distinct
+                    .into_iter()
+                    .step_by(every.max(1))
+                    .map(major)
+                    .collect()
             }
-            Axis::Linear => nice_ticks(lo, hi)
-                .into_iter()
-                .map(|t| (t, super::values::format_number(t)))
-                .collect(),
-            Axis::Log => log_ticks(lo, hi),
+            Axis::Linear | Axis::Log => {
+                let round = match axis {
+                    Axis::Log => log_ticks(lo, hi),
+                    _ => nice_ticks(lo, hi)
+                        .into_iter()
+                        .map(|t| (t, super::values::format_number(t)))
+                        .collect(),
+                };
+                // The first and last values too, as lighter ticks where their labels fit.
+                let ends = [distinct.first(), distinct.last()]
+                    .into_iter()
+                    .flatten()
+                    .filter(|(x, _)| round.iter().all(|(r, _)| r != x))
+                    .map(|(x, label)| Tick {
+                        x: *x,
+                        label: label.clone(),
+                        major: false,
+                    })
+                    .collect::<Vec<_>>();
+                round.into_iter().map(major).chain(ends).collect()
+            }
         }
     };
+    ticks.sort_by(|a, b| b.major.cmp(&a.major).then(a.x.total_cmp(&b.x)));
 
     let mut series: Vec<Series> = Vec::new();
     let digit_of_first = |values: &[String]| -> usize {
@@ -348,6 +427,52 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
         ticks,
         series,
     }
+}
+
+/// Rounds the long labels of `distinct` ((x, label) of each distinct value; `numbers[i]` is
+/// the value of `texts[i]`) to the fewest significant digits (at least [`MIN_TICK_DIGITS`])
+/// that still give every distinct value its own label.
+fn shorten_labels(distinct: &mut [(f64, String)], numbers: &[f64], texts: &[String]) {
+    if distinct
+        .iter()
+        .all(|(_, l)| l.chars().count() <= LONG_TICK_LABEL)
+    {
+        return;
+    }
+    let value_of = |label: &str| {
+        texts
+            .iter()
+            .position(|t| t == label)
+            .and_then(|i| numbers.get(i).copied())
+    };
+    let values: Vec<Option<f64>> = distinct.iter().map(|(_, l)| value_of(l)).collect();
+    for digits in MIN_TICK_DIGITS..=12 {
+        let labels: Vec<String> = distinct
+            .iter()
+            .zip(&values)
+            .map(|((_, label), value)| match value {
+                Some(v) if label.chars().count() > LONG_TICK_LABEL => round_to(*v, digits),
+                _ => label.clone(),
+            })
+            .collect();
+        let mut sorted = labels.clone();
+        sorted.sort();
+        sorted.dedup();
+        if sorted.len() == labels.len() {
+            for ((_, label), short) in distinct.iter_mut().zip(labels) {
+                *label = short;
+            }
+            return;
+        }
+    }
+}
+
+/// `x` to `digits` significant digits, as [`super::values::format_number`] writes numbers.
+fn round_to(x: f64, digits: usize) -> String {
+    let rounded = format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse::<f64>()
+        .unwrap_or(x);
+    super::values::format_number(rounded)
 }
 
 /// About 8 ticks at 1, 2 or 5 times a power of ten.
@@ -388,6 +513,55 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
     }
 }
 
+/// Each tick of `data` as (pixel x, label width, major) on a plot `width` px wide (without
+/// the legend), `widths` being the labels' widths.
+fn tick_boxes(data: &Layout, width: i32, widths: &[i32]) -> Vec<(i32, i32, bool)> {
+    let span = (MARGIN_PX + Y_LABEL_AREA_PX)..(width - MARGIN_PX);
+    let (lo, hi) = (data.x_range.start, data.x_range.end);
+    let px_of = |x: f64| {
+        let f = if hi > lo { (x - lo) / (hi - lo) } else { 0.5 };
+        span.start + (f * f64::from(span.end - span.start)).round() as i32
+    };
+    data.ticks
+        .iter()
+        .zip(widths)
+        .map(|(t, w)| (px_of(t.x), *w, t.major))
+        .collect()
+}
+
+/// The row of each tick's label, for `ticks` as (pixel x of the tick, label width px, major),
+/// the majors first in x order: a major label goes in the first of [`MAX_TICK_ROWS`] rows
+/// where it does not touch the previous one (in the row that ends first when none has room);
+/// a lighter tick's label goes in the first row only, and only where it touches no other
+/// label at all (else `None`: a mark without a label).
+fn tick_rows(ticks: &[(i32, i32, bool)]) -> Vec<Option<usize>> {
+    let mut row_end = [i32::MIN; MAX_TICK_ROWS];
+    let mut taken: Vec<(i32, i32)> = Vec::new();
+    ticks
+        .iter()
+        .map(|&(x, width, major)| {
+            let (left, right) = (x - width / 2, x + width - width / 2);
+            if major {
+                let row = (0..MAX_TICK_ROWS)
+                    .find(|r| row_end[*r].saturating_add(TICK_GAP_PX) <= left)
+                    .or_else(|| (0..MAX_TICK_ROWS).min_by_key(|r| row_end[*r]))
+                    .unwrap_or(0);
+                row_end[row] = right;
+                taken.push((left, right));
+                Some(row)
+            } else {
+                let clear = taken
+                    .iter()
+                    .all(|(l, r)| right + TICK_GAP_PX <= *l || *r + TICK_GAP_PX <= left);
+                clear.then(|| {
+                    taken.push((left, right));
+                    0
+                })
+            }
+        })
+        .collect()
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     manifest: &Manifest,
@@ -424,12 +598,26 @@ fn draw<DB: DrawingBackend>(
             legend_width = legend_width.max(w as i32 + 45);
         }
     }
+    let tick_style = TextStyle::from((FAMILY, 14).into_font())
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    // The tick labels' rows, laid out on the x pixels the plot will have.
+    let (width, _) = root.dim_in_pixel();
+    let mut widths = Vec::with_capacity(data.ticks.len());
+    for tick in &data.ticks {
+        let (w, _) = root
+            .estimate_text_size(&tick.label, &tick_style)
+            .map_err(err)?;
+        widths.push(w as i32);
+    }
+    let rows = tick_rows(&tick_boxes(&data, width as i32 - legend_width, &widths));
+    let row_count = rows.iter().flatten().max().map_or(1, |r| r + 1);
     let mut chart = ChartBuilder::on(root)
         .caption(title, (FAMILY, 20))
-        .margin(15)
-        .margin_right(15 + legend_width)
-        .x_label_area_size(50)
-        .y_label_area_size(60)
+        .margin(MARGIN_PX)
+        .margin_right(MARGIN_PX + legend_width)
+        .x_label_area_size(X_LABEL_AREA_PX + TICK_ROW_PX * (row_count as i32 - 1))
+        .y_label_area_size(Y_LABEL_AREA_PX)
         .build_cartesian_2d(data.x_range.clone(), -0.02f64..1.02f64)
         .map_err(err)?;
     let x_desc = match data.axis {
@@ -451,21 +639,37 @@ fn draw<DB: DrawingBackend>(
         .map_err(err)?;
 
     let grid_colour = RGBColor(220, 220, 220);
-    let tick_style = TextStyle::from((FAMILY, 14).into_font())
-        .color(&BLACK)
-        .pos(Pos::new(HPos::Center, VPos::Top));
-    for (x, label) in &data.ticks {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(*x, -0.02), (*x, 1.02)],
-                grid_colour,
-            )))
+    let minor_colour = RGBColor(110, 110, 110);
+    let minor_style = tick_style.color(&minor_colour);
+    for (tick, row) in data.ticks.iter().zip(&rows) {
+        let (px, py) = chart.backend_coord(&(tick.x, -0.02));
+        if tick.major {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(tick.x, -0.02), (tick.x, 1.02)],
+                    grid_colour,
+                )))
+                .map_err(err)?;
+        }
+        // The mark reaches down to its label's row (a lighter tick's is shorter).
+        let (length, colour) = match (tick.major, row) {
+            (true, Some(r)) => (5 + TICK_ROW_PX * *r as i32, BLACK),
+            (true, None) => (5, BLACK),
+            (false, Some(_)) => (3, minor_colour),
+            // A lighter tick without room for its label is left out.
+            (false, None) => continue,
+        };
+        root.draw(&PathElement::new(vec![(px, py), (px, py + length)], colour))
             .map_err(err)?;
-        let (px, py) = chart.backend_coord(&(*x, -0.02));
-        root.draw(&PathElement::new(vec![(px, py), (px, py + 5)], BLACK))
-            .map_err(err)?;
-        root.draw_text(label, &tick_style, (px, py + 8))
-            .map_err(err)?;
+        if let Some(r) = row {
+            let style = if tick.major {
+                &tick_style
+            } else {
+                &minor_style
+            };
+            root.draw_text(&tick.label, style, (px, py + 8 + TICK_ROW_PX * *r as i32))
+                .map_err(err)?;
+        }
     }
 
     for (i, Series { points, .. }) in data.series.iter().enumerate() {
@@ -593,6 +797,119 @@ mod tests {
         // Without a font the PNG is drawn without text, not refused.
         let bare = png_with(Text::Skip, &m, &s).expect("draws");
         assert!(bare.starts_with(b"\x89PNG"));
+    }
+
+    /// The tick labels of `param`'s plot, as the SVG lays them out: (label, major, row), and
+    /// a check that no two labels of a row touch.
+    fn ticks_of(param: &str) -> Vec<(String, bool, Option<usize>)> {
+        let m = manifest(&[param]);
+        let data = layout(&m, &summarize(&rows(&m)));
+        let widths: Vec<i32> = data
+            .ticks
+            .iter()
+            .map(|t| estimated_size(&t.label, 14.0).0 as i32)
+            .collect();
+        let boxes = tick_boxes(&data, SIZE.0 as i32, &widths);
+        let placed = tick_rows(&boxes);
+        for (i, (a, ra)) in boxes.iter().zip(&placed).enumerate() {
+            for (b, rb) in boxes.iter().zip(&placed).skip(i + 1) {
+                if ra.is_some() && ra == rb {
+                    let (l, r) = if a.0 <= b.0 { (a, b) } else { (b, a) };
+                    assert!(
+                        l.0 + l.1 - l.1 / 2 < r.0 - r.1 / 2,
+                        "{param}: labels at {} and {} px touch",
+                        l.0,
+                        r.0
+                    );
+                }
+            }
+        }
+        data.ticks
+            .iter()
+            .zip(placed)
+            .map(|(t, row)| (t.label.clone(), t.major, row))
+            .collect()
+    }
+
+    fn labelled(ticks: &[(String, bool, Option<usize>)]) -> Vec<&str> {
+        ticks
+            .iter()
+            .filter(|t| t.2.is_some())
+            .map(|t| t.0.as_str())
+            .collect()
+    }
+
+    #[test]
+    fn every_value_is_a_labelled_tick_and_round_ones_fill_the_axis() {
+        for (param, values, between) in [
+            ("gripper.force_n=20", &["20"][..], &["15", "25"][..]),
+            (
+                "gripper.force_n=1,2",
+                &["1", "2"],
+                &["1.2", "1.4", "1.6", "1.8"],
+            ),
+            (
+                "gripper.force_n=0.3,20",
+                &["0.3", "20"],
+                &["1", "2", "5", "10"],
+            ),
+            (
+                "gripper.force_n=1,1.5,2",
+                &["1", "1.5", "2"],
+                &["1.2", "1.8"],
+            ),
+            (
+                "gripper.force_n=log:0.1:100:7",
+                &["0.1", "0.3162", "1", "3.162", "10", "31.62", "100"],
+                &["2", "20"],
+            ),
+            (
+                "gripper.force_n=0.5:6:0.5",
+                &[
+                    "0.5", "1", "1.5", "2", "2.5", "3", "3.5", "4", "4.5", "5", "5.5", "6",
+                ],
+                &[],
+            ),
+            (
+                "gripper.force_n=1,1.01,1.02,1.03,5",
+                &["1", "1.01", "1.02", "1.03", "5"],
+                &["2", "3", "4"],
+            ),
+        ] {
+            let ticks = ticks_of(param);
+            let majors: Vec<&str> = ticks.iter().filter(|t| t.1).map(|t| t.0.as_str()).collect();
+            assert_eq!(majors, values, "{param}: {ticks:?}");
+            let shown = labelled(&ticks);
+            for v in values.iter().chain(between) {
+                assert!(shown.contains(v), "{param}: no label {v} in {ticks:?}");
+            }
+        }
+        // Values too close for one row are staggered over as many as they need.
+        let rows: Vec<Option<usize>> = ticks_of("gripper.force_n=1,1.01,1.02,1.03,5")
+            .iter()
+            .filter(|t| t.1)
+            .map(|t| t.2)
+            .collect();
+        assert_eq!(rows, [Some(0), Some(1), Some(2), Some(3), Some(0)]);
+    }
+
+    #[test]
+    fn many_values_get_round_ticks_and_their_ends() {
+        let ticks = ticks_of("gripper.force_n=1:40:1");
+        let shown = labelled(&ticks);
+        for v in ["1", "2", "5", "10", "20", "40"] {
+            assert!(shown.contains(&v), "no label {v} in {ticks:?}");
+        }
+        assert!(ticks.len() < 12, "{ticks:?}");
+    }
+
+    #[test]
+    fn a_two_point_svg_labels_the_axis_between_its_ends() {
+        let m = manifest(&["gripper.force_n=1,2"]);
+        let svg = plot_svg(&m, &summarize(&rows(&m))).expect("draws");
+        for label in ["\n1\n", "\n1.2\n", "\n1.4\n", "\n1.6\n", "\n1.8\n", "\n2\n"] {
+            assert!(svg.contains(label), "no x tick {label:?}");
+        }
     }
 
     #[test]
