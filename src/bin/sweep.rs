@@ -344,8 +344,8 @@ fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
     }
     let _ = writeln!(
         out,
-        "{head}{:>5} {:>6} {:>7}  {:<16}  failures",
-        "runs", "passes", "success", "95% interval"
+        "{head}{:>5} {:>8} {:>6} {:>7}  {:<16}  failures",
+        "runs", "distinct", "passes", "success", "95% interval"
     );
     for s in summaries {
         let mut line = String::new();
@@ -354,13 +354,21 @@ fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
         }
         let _ = writeln!(
             out,
-            "{line}{:>5} {:>6} {:>7.2}  [{:.2}, {:.2}]      {}",
+            "{line}{:>5} {:>8} {:>6} {:>7.2}  [{:.2}, {:.2}]      {}",
             s.runs,
+            s.distinct_runs,
             s.passes,
             s.success_rate(),
             s.interval.0,
             s.interval.1,
             s.failure_kinds_text()
+        );
+    }
+    if summaries.iter().any(|s| s.distinct_runs < s.runs) {
+        let _ = writeln!(
+            out,
+            "(the 95% interval counts distinct runs: seeds with the same state_hash ran the same \
+             simulation and are one sample)"
         );
     }
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::csv::{csv_line, parse_csv};
 use super::exec::{Outcome, RunRow};
 use super::plot::{PLOT_PNG_FILE, PLOT_SVG_FILE, plot_png, plot_svg};
-use super::stats::{WILSON_Z_95, wilson_interval};
+use super::stats::{WILSON_Z_95, distinct_runs, wilson_interval};
 use super::values::{Grid, Param, Shard};
 use super::{SweepError, SweepSpec};
 
@@ -77,7 +77,14 @@ pub struct PointSummary {
     pub fails: usize,
     /// Runs that could not run (they count as not passing).
     pub errors: usize,
-    /// The Wilson 95% interval of the success rate.
+    /// Distinct runs: runs with the same `state_hash` ran the same simulation (the seeds of a
+    /// scene without `[perturb]` or perception noise) and count once; runs that could not run
+    /// count once per distinct reason.
+    pub distinct_runs: usize,
+    /// Distinct runs that passed.
+    pub distinct_passes: usize,
+    /// The Wilson 95% interval of the success rate, over the distinct runs (identical runs
+    /// are one sample, not independent ones).
     pub interval: (f64, f64),
     /// How often each failure kind happened (`error` for runs that could not run).
     pub failure_kinds: BTreeMap<String, usize>,
@@ -204,10 +211,25 @@ pub fn parse_runs_csv(text: &str, params: &[Param]) -> Result<Vec<RunRow>, Strin
         .collect()
 }
 
+/// What makes a run the same as another: its state hash, or for a run that could not run,
+/// the reason.
+fn run_identity(row: &RunRow) -> String {
+    if row.state_hash.is_empty() {
+        format!("{}: {}", row.outcome.as_str(), row.detail)
+    } else {
+        row.state_hash.clone()
+    }
+}
+
 /// One summary per grid point that has rows, in point order.
 pub fn summarize(rows: &[RunRow]) -> Vec<PointSummary> {
     let mut by_point: BTreeMap<usize, PointSummary> = BTreeMap::new();
+    let mut identities: BTreeMap<usize, Vec<(String, bool)>> = BTreeMap::new();
     for r in rows {
+        identities
+            .entry(r.point)
+            .or_default()
+            .push((run_identity(r), r.outcome == Outcome::Pass));
         let s = by_point.entry(r.point).or_insert_with(|| PointSummary {
             point: r.point,
             values: r.values.clone(),
@@ -215,6 +237,8 @@ pub fn summarize(rows: &[RunRow]) -> Vec<PointSummary> {
             passes: 0,
             fails: 0,
             errors: 0,
+            distinct_runs: 0,
+            distinct_passes: 0,
             interval: (0.0, 1.0),
             failure_kinds: BTreeMap::new(),
         });
@@ -234,13 +258,17 @@ pub fn summarize(rows: &[RunRow]) -> Vec<PointSummary> {
     by_point
         .into_values()
         .map(|mut s| {
-            s.interval = wilson_interval(s.passes, s.runs, WILSON_Z_95);
+            let runs = identities.get(&s.point).map_or(&[][..], Vec::as_slice);
+            (s.distinct_runs, s.distinct_passes) =
+                distinct_runs(runs.iter().map(|(id, pass)| (id.as_str(), *pass)));
+            s.interval = wilson_interval(s.distinct_passes, s.distinct_runs, WILSON_Z_95);
             s
         })
         .collect()
 }
 
-/// `summary.csv`: a header and one row per point.
+/// `summary.csv`: a header and one row per point; `wilson_low` and `wilson_high` are over the
+/// `distinct_runs` (the last column).
 pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
     let mut out = csv_line(&header(
         params,
@@ -253,6 +281,7 @@ pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
             "wilson_low",
             "wilson_high",
             "failures",
+            "distinct_runs",
         ],
     ));
     for s in summaries {
@@ -267,6 +296,7 @@ pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
             format!("{:.4}", s.interval.0),
             format!("{:.4}", s.interval.1),
             s.failure_kinds_text(),
+            s.distinct_runs.to_string(),
         ]);
         out.push_str(&csv_line(&fields));
     }
@@ -515,10 +545,44 @@ mod tests {
         assert_eq!(s[0].failure_kinds_text(), "disturbed=1 slip=1");
         assert_eq!((s[1].passes, s[1].errors), (1, 1));
         assert_eq!(s[1].failure_kinds_text(), "error=1");
+        // Every test row has the state hash 00ff: a pass and a fail of it are two runs.
         assert_eq!(s[0].interval, wilson_interval(1, 2, WILSON_Z_95));
+        assert_eq!((s[0].distinct_runs, s[0].distinct_passes), (2, 1));
         let text = summary_csv(&params(), &s);
         assert!(
-            text.contains("\n0,0,\"[1,2]\",2,1,1,0,0.5000,0.0945,0.9055,disturbed=1 slip=1\n"),
+            text.contains("\n0,0,\"[1,2]\",2,1,1,0,0.5000,0.0945,0.9055,disturbed=1 slip=1,2\n"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn identical_runs_are_one_sample_of_the_interval() {
+        // Three seeds of a scene without [perturb]: one run, repeated.
+        let mut rows: Vec<RunRow> = (0..3).map(|seed| row(0, seed, Outcome::Pass)).collect();
+        let s = summarize(&rows);
+        assert_eq!((s[0].runs, s[0].passes, s[0].distinct_runs), (3, 3, 1));
+        assert_eq!(s[0].interval, wilson_interval(1, 1, WILSON_Z_95));
+        assert!(s[0].interval.0 < 0.25, "{:?}", s[0].interval);
+        assert_eq!(s[0].success_rate(), 1.0);
+        // Three different runs: three samples.
+        for (seed, r) in rows.iter_mut().enumerate() {
+            r.state_hash = format!("{seed:016x}");
+        }
+        let s = summarize(&rows);
+        assert_eq!(s[0].distinct_runs, 3);
+        assert_eq!(s[0].interval, wilson_interval(3, 3, WILSON_Z_95));
+        // Runs that could not run for the same reason are one; for another reason, two.
+        let mut errors: Vec<RunRow> = (0..2).map(|seed| row(0, seed, Outcome::Error)).collect();
+        errors[0].state_hash.clear();
+        errors[1].state_hash.clear();
+        assert_eq!(summarize(&errors)[0].distinct_runs, 1);
+        errors[1].detail = "another reason".into();
+        assert_eq!(summarize(&errors)[0].distinct_runs, 2);
+        let text = summary_csv(&params(), &summarize(&rows[..1]));
+        assert!(
+            text.lines()
+                .next()
+                .is_some_and(|h| h.ends_with(",failures,distinct_runs")),
             "{text}"
         );
     }

@@ -581,8 +581,20 @@ fn draw<DB: DrawingBackend>(
     } else {
         format!(", {}", spec.missions.join(" + "))
     };
+    // Identical seeds (the same state hash) are one run: say so when every point has one.
+    let distinct = summaries.iter().map(|s| s.distinct_runs).max().unwrap_or(0);
+    let same = summaries.iter().all(|s| s.distinct_runs == distinct);
+    let repeats = if spec.seeds > 1 && distinct < spec.seeds as usize {
+        format!(
+            ", {}{distinct} distinct run{}",
+            if same { "" } else { "at most " },
+            if distinct == 1 { "" } else { "s" }
+        )
+    } else {
+        String::new()
+    };
     let title = format!(
-        "success rate vs {key} ({scene}{missions}, {} seed{} per point)",
+        "success rate vs {key} ({scene}{missions}, {} seed{} per point{repeats})",
         spec.seeds,
         if spec.seeds == 1 { "" } else { "s" }
     );

@@ -1,4 +1,7 @@
-//! The Wilson score interval of a success rate.
+//! The Wilson score interval of a success rate, and the count of distinct runs it is taken
+//! over.
+
+use std::collections::BTreeSet;
 
 /// The normal quantile of a two-sided 95% interval, as the issue asks (1.96).
 pub const WILSON_Z_95: f64 = 1.96;
@@ -19,9 +22,38 @@ pub fn wilson_interval(passes: usize, runs: usize, z: f64) -> (f64, f64) {
     ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
+/// The distinct runs among `runs` and how many of them passed: runs with the same identity
+/// (`state_hash`: the same simulation, step for step) are one sample, not several. Each run is
+/// (identity, passed); a run with an empty identity is counted on its own.
+pub fn distinct_runs<'a>(runs: impl IntoIterator<Item = (&'a str, bool)>) -> (usize, usize) {
+    let mut seen: BTreeSet<(&str, bool)> = BTreeSet::new();
+    let (mut distinct, mut passes) = (0, 0);
+    for (identity, passed) in runs {
+        if identity.is_empty() || seen.insert((identity, passed)) {
+            distinct += 1;
+            passes += usize::from(passed);
+        }
+    }
+    (distinct, passes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn identical_runs_count_once() {
+        assert_eq!(
+            distinct_runs([("a", true), ("a", true), ("a", true)]),
+            (1, 1)
+        );
+        assert_eq!(
+            distinct_runs([("a", true), ("b", false), ("a", true), ("c", true)]),
+            (3, 2)
+        );
+        assert_eq!(distinct_runs([("", false), ("", false)]), (2, 0));
+        assert_eq!(distinct_runs([]), (0, 0));
+    }
 
     /// Published values are given to 4 decimals.
     const PUBLISHED_TOLERANCE: f64 = 5e-5;
