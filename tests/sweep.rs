@@ -289,3 +289,108 @@ fn the_threshold_search_lands_within_25_percent_of_coulombs_bound() {
     );
     assert!(failing < threshold, "{result}");
 }
+
+/// The fields of `summary.csv`'s rows, by column name.
+fn summary_by_name(dir: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let text = read(&dir.join("summary.csv"));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+/// Without `[perturb]` the seeds of a point are one run repeated: the interval is that of one
+/// run (not of two independent ones), `summary.csv` says so, and merged shards agree.
+#[test]
+fn identical_seeds_are_one_distinct_run_sharded_or_not() {
+    let whole = scratch("distinct");
+    let whole_text = whole.to_string_lossy();
+    let args = [
+        "--param",
+        "gripper.force_n=0.3,20",
+        "--seeds",
+        "2",
+        "--mission",
+        "segregation",
+        "--jobs",
+        "2",
+    ];
+    let mut full = args.to_vec();
+    full.extend(["--out", &whole_text]);
+    let out = sweep(&full);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        table.lines().next().is_some_and(|h| h.contains("distinct")),
+        "{table}"
+    );
+    assert!(table.contains("counts distinct runs"), "{table}");
+    let rows = summary_by_name(&whole);
+    assert_eq!(rows.len(), 2);
+    let field = |row: usize, name: &str| rows[row].get(name).cloned().unwrap_or_default();
+    for (row, low, high) in [(0, "0.0000", "0.7935"), (1, "0.2065", "1.0000")] {
+        assert_eq!(
+            (field(row, "runs"), field(row, "distinct_runs")),
+            ("2".to_string(), "1".to_string())
+        );
+        assert_eq!(
+            (field(row, "wilson_low"), field(row, "wilson_high")),
+            (low.to_string(), high.to_string()),
+            "the interval of one run"
+        );
+    }
+    assert!(
+        read(&whole.join("success.svg")).contains("2 seeds per point, 1 distinct run"),
+        "the plot's title"
+    );
+
+    let mut merged_from = Vec::new();
+    for shard in ["1/2", "2/2"] {
+        let dir = scratch(&format!("distinct-shard-{}", &shard[..1]));
+        let dir_text = dir.to_string_lossy().into_owned();
+        let mut sharded = args.to_vec();
+        sharded.extend(["--shard", shard, "--quiet", "--out", &dir_text]);
+        let out = sweep(&sharded);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        merged_from.push(dir_text);
+    }
+    let merged = scratch("distinct-merged");
+    let merged_text = merged.to_string_lossy();
+    let mut merge = vec!["merge", "--quiet", "--out", &merged_text];
+    merge.extend(merged_from.iter().map(String::as_str));
+    let out = sweep(&merge);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    assert_same_outputs(&whole, &merged);
+}
+
+/// The sweep plot labels every value of its axis and round values between them, not only
+/// its ends (`src/sweep/plot.rs` tests 1, 2, 3, 12 and many points).
+#[test]
+fn the_sweep_plot_labels_every_value_and_round_values_between() {
+    let svg = read(&reference().join("success.svg"));
+    let texts: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            t.split_once('>')?
+                .1
+                .split_once("</text>")
+                .map(|(b, _)| b.trim())
+        })
+        .collect();
+    // The reference is 0.3, 1.6 and 20 N on a log axis: each value, and 1-2-5 values between.
+    for label in ["0.3", "1.6", "20", "1", "5", "10"] {
+        assert!(texts.contains(&label), "no x tick {label}: {texts:?}");
+    }
+}

@@ -169,10 +169,10 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
         }
     }
     if let Some(dir) = &args.plots {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("--plots {}: cannot create the folder", dir.display()))?;
         // The plots' font (a bad UR5CELL_FONT, or none at all) is checked before the run.
         ur5cell::plots::register_font()?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("--plots {}: cannot create the folder", dir.display()))?;
     }
     Ok(())
 }
