@@ -921,7 +921,9 @@ struct FailureGroup {
 
 /// The failures' labels: `lines` is (x px, time s, kind) in time order.
 fn group_failures(lines: &[(i32, f64, &str)]) -> Vec<FailureGroup> {
-    let mut groups: Vec<(i32, f64, i32, Vec<(String, usize)>)> = Vec::new();
+    /// A group being built: first x, first time, last x, each kind with its count.
+    type Open = (i32, f64, i32, Vec<(String, usize)>);
+    let mut groups: Vec<Open> = Vec::new();
     for (x, t_s, kind) in lines {
         match groups.last_mut() {
             Some((_, _, last_x, kinds)) if x - *last_x <= FAILURE_MERGE_PX => {
