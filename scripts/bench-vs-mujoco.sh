@@ -126,11 +126,14 @@ numpy_ver="$("$vpy" -c 'import numpy; print(numpy.__version__)')"
 pin_note() { if [ "$1" = "$2" ]; then echo "the peers' pin"; else echo "not the peers' $2"; fi; }
 echo "mujoco $mujoco_ver ($(pin_note "$mujoco_ver" "$mujoco_pin")), numpy $numpy_ver ($(pin_note "$numpy_ver" "$numpy_pin")), $("$vpy" -V 2>&1), venv $venv"
 
+venv_s=$((SECONDS - start_s))
+
 # --- 2. the project's binary -------------------------------------------------------------------
 echo "$prog: cargo build --release --bin mission" >&2
 cargo build --release --locked --bin mission || die "cargo build --release --bin mission failed"
 mission="$target_dir/release/mission"
 [ -x "$mission" ] || die "the build left no $mission"
+build_s=$((SECONDS - start_s - venv_s))
 
 # --- 3. the rounds -----------------------------------------------------------------------------
 pin=()
@@ -200,6 +203,8 @@ for k in $(seq 1 "$rounds"); do
   if [ -n "$mj_note" ]; then notes+=("round $k: $mj_note (its figure is still shown)"); fi
 done
 
+rounds_s=$((SECONDS - start_s - venv_s - build_s))
+
 # --- 4. the table --------------------------------------------------------------------------------
 echo
 "$vpy" - "${rows[@]}" <<'PY'
@@ -215,7 +220,7 @@ for k, ours, mj, mj_py in rows:
 med = lambda i: statistics.median(float(r[i]) for r in rows)
 print(f"| median | {med(1):.1f}x | {med(2):.1f}x | {med(3):.1f}x | {statistics.median(ratios):.2f} |")
 print(f"ours {med(1):.1f}x real time, MuJoCo {med(2):.1f}x real time: ours / MuJoCo = "
-      f"{statistics.median(ratios):.2f} (median of {len(rows)} rounds)")
+      f"{statistics.median(ratios):.2f} (median of {len(rows)} round{'s' if len(rows) > 1 else ''})")
 PY
 for n in "${notes[@]+"${notes[@]}"}"; do echo "note: $n"; done
 
@@ -232,4 +237,5 @@ if [ -x /usr/bin/time ]; then
 else
   echo "peak RSS: skipped (/usr/bin/time not found; Debian: apt-get install time)"
 fi
-echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown); raw outputs in $out; took $((SECONDS - start_s)) s"
+echo "load average at end: $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo unknown); raw outputs in $out"
+echo "took $((SECONDS - start_s)) s: venv ${venv_s} s, build ${build_s} s, rounds ${rounds_s} s, the rest (table, peak RSS) $((SECONDS - start_s - venv_s - build_s - rounds_s)) s"
