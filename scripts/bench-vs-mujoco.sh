@@ -197,6 +197,10 @@ for k in $(seq 1 "$rounds"); do
     run_ours "$k"
   fi
   rows+=("$k $ours_rtf $mj_rtf $mj_rtf_py")
+  load_now="$(cut -d' ' -f1 /proc/loadavg 2>/dev/null || echo 0)"
+  if awk -v l="$load_now" -v c="$(nproc 2>/dev/null || echo 1)" 'BEGIN { exit !(l > c) }'; then
+    notes+=("round $k: load average $load_now on $(nproc) cores after it: other work shared the machine, so both figures are low and noisy; compare the ratio, or rerun on an idle machine")
+  fi
   echo "round $k ($order): ours: $ours_line"
   echo "round $k ($order): MuJoCo: $mj_steps steps, $mj_sim_s s simulated; real-time factor ${mj_rtf}x rollout, ${mj_rtf_py}x Python loop"
   if [ -n "$ours_note" ]; then notes+=("round $k: $ours_note (its figure is still shown)"); fi
