@@ -126,33 +126,48 @@ impl SceneArgs {
     }
 }
 
-/// The lines [`exit_could_not_run`] prints: one per cause, outermost first, and one per
-/// problem of a [`SceneError`] (each naming the file and the key path).
+/// The lines [`exit_could_not_run`] prints: the causes of a plain error on one line, outermost
+/// first and joined by `: ` (`--report x/y.json: cannot be written: No such file or
+/// directory`), and one line per problem of a [`SceneError`] (each naming the file and the
+/// key path) after the context above it.
 pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
     let mut lines = Vec::new();
+    // The plain causes seen since the last scene error, joined into one line.
+    let mut current = String::new();
     for cause in err.chain() {
         match cause.downcast_ref::<SceneError>() {
-            Some(scene_error) => lines.extend(scene_error.lines()),
+            Some(scene_error) => {
+                if !current.is_empty() {
+                    lines.push(std::mem::take(&mut current));
+                }
+                lines.extend(scene_error.lines());
+                // `SceneError::lines` already includes an `Io` error's reason.
+                if matches!(scene_error, SceneError::Io { .. }) {
+                    break;
+                }
+            }
             None => {
                 let text = cause.to_string();
                 // An error that prints its source (`mission X: <source>`) and also chains it
-                // would show the source twice: keep the line that already says it.
-                if lines
-                    .last()
-                    .is_some_and(|l: &String| l.contains(text.as_str()))
+                // would show the source twice: keep the part that already says it.
+                if current.contains(text.as_str())
+                    || lines
+                        .last()
+                        .is_some_and(|l: &String| l.contains(text.as_str()))
                 {
                     continue;
                 }
-                lines.extend(text.lines().map(str::to_string));
+                let text = text.lines().collect::<Vec<_>>().join(" ");
+                if current.is_empty() {
+                    current = text;
+                } else {
+                    current = format!("{current}: {text}");
+                }
             }
         }
-        // `SceneError::lines` already includes an `Io` error's reason.
-        if matches!(
-            cause.downcast_ref::<SceneError>(),
-            Some(SceneError::Io { .. })
-        ) {
-            break;
-        }
+    }
+    if !current.is_empty() {
+        lines.push(current);
     }
     if lines.is_empty() {
         lines.push("could not run".to_string());
@@ -273,6 +288,19 @@ mod tests {
         assert!(
             commit == "unknown" || (hash.len() >= 7 && hash.chars().all(|c| c.is_ascii_hexdigit())),
             "{VERSION}"
+        );
+    }
+
+    #[test]
+    fn error_lines_put_a_plain_chain_on_one_line() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory");
+        let err = Err::<(), _>(io)
+            .context("--report x/y.json: cannot be written")
+            .err();
+        let lines = err.as_ref().map(error_lines).unwrap_or_default();
+        assert_eq!(
+            lines,
+            ["--report x/y.json: cannot be written: No such file or directory"]
         );
     }
 

@@ -280,7 +280,12 @@ pub fn run_scene_observed(
         seed,
         state_hash: format!("{state_hash:016x}"),
         warnings,
-        scene: scene.to_toml_string(),
+        // Paths relative to the scene file's folder: the report does not depend on where
+        // the checkout is (a generated scene without a file keeps them absolute).
+        scene: match scene.source_folder() {
+            Some(folder) => scene.to_toml_string_relative_to(&folder),
+            None => scene.to_toml_string(),
+        },
     })
 }
 

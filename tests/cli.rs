@@ -306,3 +306,36 @@ fn the_plots_label_each_failure_with_its_kind() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_report_and_a_saved_scene_name_no_absolute_path() {
+    let dir = scratch("relative");
+    let saved = dir.join("saved.toml");
+    let mut args = vec!["--report", "-", "--save-scene"];
+    let saved_arg = saved.display().to_string();
+    args.push(&saved_arg);
+    args.extend(SHORT_RUN);
+    let out = run(BINARIES[0].1, &args, &[]);
+    assert_eq!(code(&out), 1, "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a JSON report");
+    let scene = report["scene"].as_str().unwrap_or_default();
+    let urdfs: Vec<&str> = scene.lines().filter(|l| l.starts_with("urdf = ")).collect();
+    assert_eq!(
+        urdfs,
+        [
+            "urdf = \"../assets/ur5/ur5.urdf\"",
+            "urdf = \"../assets/rg2/rg2.urdf\""
+        ]
+    );
+    // The saved scene's paths are relative to its own folder, and it runs from there.
+    let saved_text = std::fs::read_to_string(&saved).expect("the saved scene");
+    assert!(
+        saved_text
+            .lines()
+            .filter(|l| l.starts_with("urdf = "))
+            .all(|l| l.starts_with("urdf = \"..")),
+        "{saved_text}"
+    );
+    let out = run(BINARIES[0].1, &["--scene", &saved_arg, "--plan"], &[]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+}

@@ -310,7 +310,12 @@ fn load_scene(args: &Args) -> anyhow::Result<scene::Scene> {
         }
     };
     if let Some(path) = &args.save_scene {
-        std::fs::write(path, scene.to_toml_string())
+        // Paths relative to where the file goes, so that it loads from there.
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        std::fs::write(path, scene.to_toml_string_relative_to(&folder))
             .with_context(|| format!("writing the scene {}", path.display()))?;
     }
     Ok(scene)

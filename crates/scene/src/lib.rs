@@ -606,6 +606,48 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// The resolved scene as TOML like [`Scene::to_toml_string`], but with its file paths
+    /// written relative to `folder` (where they can be: a path on another drive stays
+    /// absolute), so the text does not depend on where the checkout is: saved into `folder`,
+    /// it loads again as the same scene. Reports use the scene file's own folder.
+    pub fn to_toml_string_relative_to(&self, folder: &Path) -> String {
+        let folder = std::path::absolute(folder).unwrap_or_else(|_| folder.to_path_buf());
+        let mut scene = self.clone();
+        scene.robot.urdf = relative(&folder, &scene.robot.urdf);
+        scene.gripper.urdf = relative(&folder, &scene.gripper.urdf);
+        scene.to_toml_string()
+    }
+
+    /// The folder of the file the scene came from (the base of its relative paths), if any.
+    pub fn source_folder(&self) -> Option<PathBuf> {
+        self.source.as_deref().map(base_folder)
+    }
+}
+
+/// `path` relative to the absolute folder `base`, lexically (both are normalised absolute
+/// paths here); `path` itself when they share no root or it is empty.
+fn relative(base: &Path, path: &Path) -> PathBuf {
+    if path.as_os_str().is_empty() || !path.is_absolute() {
+        return path.to_path_buf();
+    }
+    let base = resolve(Path::new("/"), base);
+    let base: Vec<Component> = base.components().collect();
+    let target: Vec<Component> = path.components().collect();
+    if base.first() != target.first() {
+        return path.to_path_buf();
+    }
+    let common = base.iter().zip(&target).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in common..base.len() {
+        out.push("..");
+    }
+    for component in &target[common..] {
+        out.push(component);
+    }
+    out
+}
+
 /// The absolute folder that relative paths in a scene from `origin` are resolved against.
 fn base_folder(origin: &Path) -> PathBuf {
     let folder = match origin.parent() {

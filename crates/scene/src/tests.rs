@@ -172,6 +172,38 @@ fn relative_paths_resolve_against_the_scene_folder() {
 }
 
 #[test]
+fn relative_is_lexical() {
+    let base = Path::new("/a/b");
+    assert_eq!(
+        relative(base, Path::new("/a/b/c.urdf")),
+        PathBuf::from("c.urdf")
+    );
+    assert_eq!(
+        relative(base, Path::new("/a/x/c.urdf")),
+        PathBuf::from("../x/c.urdf")
+    );
+    assert_eq!(relative(base, Path::new("/y")), PathBuf::from("../../y"));
+    assert_eq!(
+        relative(base, Path::new("rel.urdf")),
+        PathBuf::from("rel.urdf")
+    );
+    assert_eq!(relative(base, Path::new("")), PathBuf::new());
+}
+
+#[test]
+fn a_scene_written_relative_to_a_folder_loads_from_there_and_names_no_absolute_path() {
+    let scene = ok(BASE, &[]);
+    let folder = data_dir().join("sub");
+    let text = scene.to_toml_string_relative_to(&folder);
+    assert!(text.contains("urdf = \"../stub.urdf\""), "{text}");
+    let again = Scene::from_toml_str(&text, &folder.join("saved.toml"), &[]);
+    assert_eq!(
+        again.map(|s| (s.robot.urdf, s.gripper.urdf)).ok(),
+        Some((scene.robot.urdf.clone(), scene.gripper.urdf.clone()))
+    );
+}
+
+#[test]
 fn resolve_is_lexical() {
     let base = Path::new("/a/b");
     assert_eq!(
