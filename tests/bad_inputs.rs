@@ -84,10 +84,6 @@ struct Case {
     /// The command line itself is malformed: clap's message (a first `error:` line naming the
     /// argument, then a usage hint) instead of one line per problem.
     usage_error: bool,
-    /// A failure while running, printed as a chain of causes: `src/run.rs`'s `RunError::Mission`
-    /// both shows and chains its source, so `ur5cell::error_lines` repeats the message, each
-    /// further line a part of the first. Allowed (and checked to be only that) until fixed.
-    chained: bool,
 }
 
 const fn scene_case(
@@ -104,7 +100,6 @@ const fn scene_case(
         needles,
         kind: None,
         usage_error: false,
-        chained: false,
     }
 }
 
@@ -122,7 +117,6 @@ const fn set_case(
         needles,
         kind: None,
         usage_error: false,
-        chained: false,
     }
 }
 
@@ -140,7 +134,6 @@ const fn urdf_case(
         needles,
         kind: None,
         usage_error: false,
-        chained: false,
     }
 }
 
@@ -159,7 +152,6 @@ const fn run_error_case(
         needles,
         kind: None,
         usage_error: false,
-        chained: false,
     }
 }
 
@@ -177,7 +169,6 @@ const fn failing_case(
         needles: &[],
         kind: Some(kind),
         usage_error: false,
-        chained: false,
     }
 }
 
@@ -195,7 +186,6 @@ const fn usage_case(
         needles,
         kind: None,
         usage_error: true,
-        chained: false,
     }
 }
 
@@ -835,12 +825,7 @@ fn check(case: &Case, run: &Run) -> Vec<String> {
                     ));
                 }
             } else {
-                let repeats = |l: &&str| {
-                    let first = lines.first().copied().unwrap_or("");
-                    first.contains(l.trim_start_matches("mission: "))
-                };
-                let only_repeats = case.chained && lines.iter().skip(1).all(repeats);
-                if lines.len() != 1 && !only_repeats {
+                if lines.len() != 1 {
                     wrong.push(format!("{} stderr lines (expected one)", lines.len()));
                 }
                 if !lines
