@@ -67,8 +67,8 @@ pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
-    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TIMEOUT_S, MIN_DT_S,
-    OVERLAP_EPSILON_M, REST_TOLERANCE_M,
+    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TCP_OFFSET_M, MAX_TIMEOUT_S,
+    MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
 
 /// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
@@ -281,8 +281,19 @@ pub struct Gripper {
     /// Width the fingers open to before a grasp; default 0.08 m. Must be positive and wider
     /// than every cube a task moves.
     pub open_width_m: f64,
-    /// The gripper link that is the tool centre point; default `"rg2_tcp"`.
+    /// The gripper link the tool centre point is fixed to; default `"rg2_tcp"`.
     pub tcp_link: String,
+    /// The tool centre point's position in the frame of [`Gripper::tcp_link`] (same axes);
+    /// default `[0, 0, 0]` m: the TCP is the link's origin. For a URDF without a TCP link
+    /// (the vendor-style RG2 has none) it puts the TCP between the pads. Each component must
+    /// be within +-1 m ([`MAX_TCP_OFFSET_M`]).
+    pub tcp_offset_m: [f64; 3],
+    /// The gripper links whose colliders are the pads: they get `pad_friction`, their contacts
+    /// with a cube are the grasp's, and the width is measured between them. Default empty:
+    /// chosen by the simulator (the moving links that keep their orientation over the stroke,
+    /// as a parallel gripper's fingertips do; every moving link if none does). Names must be
+    /// unique; the simulator checks that they are moving links of the gripper.
+    pub pad_links: Vec<String>,
 }
 
 impl Default for Gripper {
@@ -295,6 +306,8 @@ impl Default for Gripper {
             pad_friction: 0.8,
             open_width_m: 0.08,
             tcp_link: "rg2_tcp".to_string(),
+            tcp_offset_m: [0.0; 3],
+            pad_links: Vec::new(),
         }
     }
 }

@@ -216,6 +216,8 @@ fn gripper(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Gripper {
         pad_friction: f.or("pad_friction", d.pad_friction, out),
         open_width_m: f.or("open_width_m", d.open_width_m, out),
         tcp_link: f.or("tcp_link", d.tcp_link, out),
+        tcp_offset_m: f.or("tcp_offset_m", d.tcp_offset_m, out),
+        pad_links: f.or("pad_links", d.pad_links, out),
     };
     f.finish(out);
     gripper
@@ -449,6 +451,27 @@ impl FromToml for String {
                 None
             }
         }
+    }
+}
+
+impl FromToml for Vec<String> {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        let Value::Array(items) = value else {
+            out.push(Problem::new(
+                path,
+                format!("expected an array of strings, got {}", describe(value)),
+            ));
+            return None;
+        };
+        let mut result = Vec::with_capacity(items.len());
+        let mut ok = true;
+        for (i, item) in items.iter().enumerate() {
+            match String::from_toml(item, &keys::index(path, i), out) {
+                Some(s) => result.push(s),
+                None => ok = false,
+            }
+        }
+        ok.then_some(result)
     }
 }
 

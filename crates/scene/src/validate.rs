@@ -52,6 +52,10 @@ pub const MAX_JOINT_GAIN: f64 = 1e12;
 /// while 120 N still placed within 1.1 mm. 1e19 N reported a `slip`.
 pub const MAX_GRIP_FORCE_N: f64 = 100.0;
 
+/// The largest TCP offset component accepted (`gripper.tcp_offset_m`), 1 m: no gripper's
+/// tool centre point is a metre from the link it is given on.
+pub const MAX_TCP_OFFSET_M: f64 = 1.0;
+
 /// The longest time budget accepted for a task or a mission, 3600 s of simulated time.
 /// The mission budget is what bounds every run (a settle or a move of any length ends in a
 /// `timeout` failure), so it must itself be bounded.
@@ -233,6 +237,18 @@ fn ranges(scene: &Scene, out: &mut Vec<Problem>) {
         NonNegative,
     );
     rule(out, "gripper.open_width_m".into(), g.open_width_m, Positive);
+    for (i, x) in g.tcp_offset_m.iter().enumerate() {
+        let path = keys::index("gripper.tcp_offset_m", i);
+        rule(out, path, *x, Within(-MAX_TCP_OFFSET_M, MAX_TCP_OFFSET_M));
+    }
+    for (i, link) in g.pad_links.iter().enumerate() {
+        if g.pad_links[..i].contains(link) {
+            out.push(Problem::new(
+                keys::index("gripper.pad_links", i),
+                format!("names link {link:?} twice"),
+            ));
+        }
+    }
 
     let m = &scene.motion;
     rule(

@@ -12,6 +12,7 @@ use scene::Scene;
 use crate::SimError;
 use crate::convert::{iso_from_pose, na_from_vector, pose_from_iso, vector_from_na};
 use crate::description::{DEFAULT_LINK_MASS_KG, Description, IGNORED_ELEMENTS};
+use crate::linkage::{self, JointMotion, LinkMotion, PlacedPad, WidthTable};
 
 /// The name of the arm's flange frame (ROS-Industrial: z out of the flange).
 pub const TOOL0_LINK: &str = "tool0";
@@ -21,6 +22,11 @@ pub const BASE_LINK: &str = "base_link";
 pub const ARM_DOF: usize = 6;
 
 /// Arm joint motor gains and the gripper's finger servo, with their defaults.
+///
+/// The finger gains are per pad, along the closing axis: the driven joint's motor gets them
+/// through the linkage (times `dw/dq` squared over 2, `w` the width and `q` the driver; 2 for
+/// two mirrored prismatic fingers), so that a pad displaced by `e` from its target feels
+/// `finger_stiffness_n_m * e` whatever the linkage.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ServoGains {
     /// Finger position-servo stiffness, N/m (default 1e4: 1 mm of error gives 10 N, so any
@@ -137,12 +143,33 @@ struct Follower {
     offset: f64,
 }
 
-/// A finger link and its colliders (pad and finger bar).
+/// A pad link (a finger of the project's RG2, a fingertip of a vendor-style one) and its
+/// colliders (for the project's RG2: pad and finger bar).
 #[derive(Clone, Debug)]
 struct Finger {
     link: String,
     colliders: Vec<ColliderHandle>,
 }
+
+/// How the width (the separation of the pads) follows from the driven joint.
+#[derive(Clone, Debug)]
+enum WidthMap {
+    /// The sum of the finger joints: two mirrored prismatic fingers whose inner faces meet at
+    /// the centre at q = 0, as the project's RG2 (checked against the pads at build time).
+    JointSum,
+    /// Measured between two pads along the closing axis, tabulated over the driver's range.
+    Pads {
+        table: WidthTable,
+        /// The closing axis in `tool0`, from pad `pads[0]` to pad `pads[1]`.
+        axis_tool0: Vector3<f64>,
+        /// Indices into `Cell::fingers`.
+        pads: [usize; 2],
+    },
+}
+
+/// The smallest `|dw/dq|` the gripper servo divides by or scales with (m per driver unit): a
+/// guard against a linkage at a dead point; the vendor RG2's is 0.023 at its widest.
+const MIN_WIDTH_SLOPE: f64 = 1e-4;
 
 /// A robot collider, for the planner's copy of the robot's shapes.
 #[derive(Clone, Debug)]
@@ -154,22 +181,10 @@ struct RobotCollider {
     /// The kinematic frame its body rides on: 0 the base, `i` the one joint `i` turns; the
     /// gripper's links ride on 6 (`tool0`).
     frame: usize,
-    /// Set for a finger's collider: how its link moves with the gripper width.
-    finger: Option<FingerMotion>,
-}
-
-/// How a finger link sits on `tool0` at a given joint value.
-#[derive(Clone, Debug)]
-struct FingerMotion {
-    /// The link's pose in `tool0` with the finger joint at zero.
-    tool0_from_link_at_zero: Isometry3<f64>,
-    /// The joint's axis in the link frame (URDF `<axis>`).
-    axis: Vector3<f64>,
-    /// Prismatic (else revolute).
-    prismatic: bool,
-    /// `q = multiplier * q_driver + offset` (1, 0 for the driver).
-    multiplier: f64,
-    offset: f64,
+    /// Set for a moving gripper link's collider: how its link moves with the driver.
+    motion: Option<LinkMotion>,
+    /// A pad's collider (it may touch the cube it grasps).
+    pad: bool,
 }
 
 /// A dynamic cube.
@@ -234,6 +249,242 @@ fn insert_cubes(
     cubes
 }
 
+/// How each moving gripper link sits on `tool0` as a function of the driver (`movable`: the
+/// gripper's movable joints, the driver's `<mimic>`-free; `root_from_links` of `arm`, the arm
+/// with the gripper attached, at all joints zero).
+fn gripper_link_motions(
+    arm: &Description,
+    gripper: &Description,
+    movable: &[rapier3d_urdf::urdf_rs::Joint],
+    root_from_links: &BTreeMap<String, Isometry3<f64>>,
+    links: &[String],
+) -> BTreeMap<String, LinkMotion> {
+    let names = gripper
+        .robot
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
+    let motions = movable
+        .iter()
+        .map(|j| {
+            let (multiplier, offset) = j.mimic.as_ref().map_or((1.0, 0.0), |m| {
+                (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
+            });
+            let motion = JointMotion {
+                axis: Vector3::from(*j.axis.xyz).normalize(),
+                prismatic: j.joint_type == rapier3d_urdf::urdf_rs::JointType::Prismatic,
+                multiplier,
+                offset,
+            };
+            (j.name.clone(), motion)
+        })
+        .collect();
+    let tool0_from_root = root_from_links
+        .get(TOOL0_LINK)
+        .map(Isometry3::inverse)
+        .unwrap_or_else(Isometry3::identity);
+    linkage::link_motions(
+        &arm.robot.joints,
+        &names,
+        &motions,
+        |link| root_from_links.get(link).map(|p| tool0_from_root * p),
+        links,
+    )
+}
+
+/// The pad links: `named` (`gripper.pad_links`), each checked to be a moving gripper link with
+/// colliders, or, when none are named, the moving links with colliders that keep their
+/// orientation over the driver's range (a parallel gripper's fingertips: the vendor RG2's
+/// inner fingers, not its knuckles), or every moving link with colliders if none does.
+fn choose_pads(
+    named: &[String],
+    moving: &[String],
+    with_colliders: &[String],
+    motions: &BTreeMap<String, LinkMotion>,
+    driver_range: [f64; 2],
+    path: &std::path::Path,
+) -> Result<Vec<String>, SimError> {
+    let err = |element: String, message: String| SimError::Urdf {
+        path: path.to_path_buf(),
+        element,
+        message,
+    };
+    if named.is_empty() {
+        if with_colliders.is_empty() {
+            return Err(err(
+                "robot".into(),
+                "no link moved by the gripper's joints has collision geometry: nothing can grasp"
+                    .into(),
+            ));
+        }
+        return Ok(linkage::automatic_pads(
+            with_colliders,
+            motions,
+            driver_range,
+        ));
+    }
+    for link in named {
+        if !moving.contains(link) {
+            return Err(err(
+                format!("link '{link}'"),
+                format!(
+                    "gripper.pad_links names it, but no gripper joint moves it (the moving links: {})",
+                    moving.join(", ")
+                ),
+            ));
+        }
+        if !with_colliders.contains(link) {
+            return Err(err(
+                format!("link '{link}'"),
+                "gripper.pad_links names it, but it has no collision geometry".into(),
+            ));
+        }
+    }
+    Ok(named.to_vec())
+}
+
+/// How the width follows from the driver: the pad separation along the closing axis,
+/// tabulated over the driver's range from the pads' motions and collider shapes. For a gripper
+/// of prismatic joints only (`joint_sum`: the width gain and offset of the sum of its joints),
+/// the sum of the joints is kept when it equals that separation (the project's RG2), as it
+/// did before the table existed, and when there are not two pads to measure between.
+#[allow(clippy::too_many_arguments)] // one call site; the arguments are the build's state
+fn width_map(
+    world: &PhysicsWorld,
+    fingers: &[Finger],
+    motions: &BTreeMap<String, LinkMotion>,
+    driver_range: [f64; 2],
+    joint_sum: Option<(f64, f64)>,
+    driver: &str,
+    path: &std::path::Path,
+    warnings: &mut Vec<String>,
+) -> Result<WidthMap, SimError> {
+    let err = |element: String, message: String| SimError::Urdf {
+        path: path.to_path_buf(),
+        element,
+        message,
+    };
+    let [Some(a), Some(b)] = (match fingers {
+        [a, b] => [Some(a), Some(b)],
+        _ => [None, None],
+    }) else {
+        if joint_sum.is_some() {
+            return Ok(WidthMap::JointSum);
+        }
+        let names: Vec<&str> = fingers.iter().map(|f| f.link.as_str()).collect();
+        return Err(err(
+            "robot".into(),
+            format!(
+                "the width is measured between two pads, and the pads are {} links ({}): name two with gripper.pad_links",
+                names.len(),
+                names.join(", ")
+            ),
+        ));
+    };
+    // Each pad: its motion and its colliders' shapes with their poses on the link.
+    let mut pads = Vec::new();
+    for finger in [a, b] {
+        let motion = motions
+            .get(&finger.link)
+            .ok_or_else(|| dyn_err(&finger.link, "pad link has no motion"))?;
+        let parts: Vec<(Isometry3<f64>, SharedShape)> = finger
+            .colliders
+            .iter()
+            .filter_map(|h| world.colliders.get(*h))
+            .map(|c| {
+                let link_from_collider = c
+                    .position_wrt_parent()
+                    .map(iso_from_pose)
+                    .unwrap_or_else(Isometry3::identity);
+                (link_from_collider, c.shared_shape().clone())
+            })
+            .collect();
+        pads.push((motion, parts));
+    }
+    let placed = |k: usize, q: f64| -> PlacedPad<'_> {
+        let (motion, parts) = &pads[k];
+        let tool0_from_link = motion.world_from_link(&Isometry3::identity(), q);
+        parts
+            .iter()
+            .map(|(link_from_collider, shape)| {
+                (tool0_from_link * link_from_collider, shape.as_ref())
+            })
+            .collect()
+    };
+    let centre = |k: usize, q: f64| {
+        let parts = placed(k, q);
+        let sum: Vector3<f64> = parts
+            .iter()
+            .map(|(pose, shape)| {
+                let aabb = shape.compute_local_aabb();
+                let c = (na_from_vector(aabb.mins) + na_from_vector(aabb.maxs)) / 2.0;
+                (pose * nalgebra::Point3::from(c)).coords
+            })
+            .sum();
+        nalgebra::Point3::from(sum / parts.len().max(1) as f64)
+    };
+    let driver_el = format!("joint '{driver}'");
+    let Some(axis_tool0) = linkage::closing_axis(centre, driver_range) else {
+        return Err(err(
+            driver_el,
+            format!(
+                "moving it over its range does not move the pads '{}' and '{}' apart",
+                a.link, b.link
+            ),
+        ));
+    };
+    let separation =
+        |q: f64| linkage::pad_separation(&placed(0, q), &placed(1, q), &axis_tool0).map(|s| s.0);
+    let table = WidthTable::new(driver_range, linkage::WIDTH_TABLE_INTERVALS, separation);
+    let pad_indices = [0, 1];
+    match (table, joint_sum) {
+        (Ok(table), Some((gain, offset))) => {
+            let agrees = table
+                .samples()
+                .all(|(q, w)| (gain * q + offset - w).abs() < JOINT_SUM_TOLERANCE_M);
+            Ok(if agrees {
+                WidthMap::JointSum
+            } else {
+                WidthMap::Pads {
+                    table,
+                    axis_tool0,
+                    pads: pad_indices,
+                }
+            })
+        }
+        (Ok(table), None) => Ok(WidthMap::Pads {
+            table,
+            axis_tool0,
+            pads: pad_indices,
+        }),
+        (Err(e), Some(_)) => {
+            warnings.push(format!(
+                "{}: the pad separation could not be tabulated ({e:?}); the width is the sum of the finger joints",
+                path.display()
+            ));
+            Ok(WidthMap::JointSum)
+        }
+        (Err(linkage::TableError::NotMonotonic { q, width_m }), None) => Err(err(
+            driver_el,
+            format!(
+                "the pad separation is not monotonic over the joint's range [{:.4}, {:.4}]: it turns near {q:.4} (width {:.1} mm), so a width would not give one joint value",
+                driver_range[0],
+                driver_range[1],
+                width_m * 1e3
+            ),
+        )),
+        (Err(linkage::TableError::Unmeasurable), None) => Err(err(
+            format!("link '{}'", a.link),
+            "a pad collider's shape has no support function: the width cannot be measured".into(),
+        )),
+    }
+}
+
+/// How close the pads' measured separation must be to the sum of the finger joints for a
+/// prismatic gripper to keep the sum as its width, m (the pads are `f32` shapes).
+const JOINT_SUM_TOLERANCE_M: f64 = 1e-6;
+
 /// The simulated cell. Built from a validated [`Scene`]; all mutable state lives here.
 pub struct Cell {
     world: PhysicsWorld,
@@ -248,13 +499,16 @@ pub struct Cell {
     arm_damping: f64,
     driver: JointRef,
     followers: Vec<Follower>,
-    driver_range_m: [f64; 2],
+    /// The driven joint's limits (m for a prismatic joint, rad for a revolute one).
+    driver_range: [f64; 2],
+    /// How the width follows from the driver.
+    width: WidthMap,
     gripper_command: GripperCommand,
-    /// The rate-limited driver target (m), what the finger servo tracks.
-    driver_target_m: f64,
+    /// The rate-limited driver target (m or rad), what the finger servo tracks.
+    driver_target: f64,
     gains: ServoGains,
     pad_colliders: Vec<ColliderHandle>,
-    /// The finger links with their colliders, in URDF order (left, right for the RG2).
+    /// The pad links with their colliders, in URDF order (left, right for the RG2).
     fingers: Vec<Finger>,
     /// Every robot collider but the fixed base's, for [`Cell::robot_shapes`].
     robot_parts: Vec<RobotCollider>,
@@ -377,15 +631,22 @@ impl Cell {
                 element: "robot".into(),
                 message: "has no driven finger joint (every movable joint has <mimic>)".into(),
             })?;
-        if driver_joint.joint_type != rapier3d_urdf::urdf_rs::JointType::Prismatic {
+        if !matches!(
+            driver_joint.joint_type,
+            rapier3d_urdf::urdf_rs::JointType::Prismatic
+                | rapier3d_urdf::urdf_rs::JointType::Revolute
+        ) || driver_joint.limit.lower >= driver_joint.limit.upper
+        {
             return Err(SimError::Urdf {
                 path: gripper_path.clone(),
                 element: format!("joint '{}'", driver_joint.name),
-                message: "the driven finger joint must be prismatic (width = sum of finger joints)"
+                message: "the driven finger joint must be prismatic or revolute with limits \
+                          (the width is tabulated over its range)"
                     .into(),
             });
         }
-        let finger_links: Vec<String> = gripper_joints
+        // Every link a gripper joint moves (fingers, knuckles); the pads are chosen among them.
+        let moving_links: Vec<String> = gripper_joints
             .iter()
             .map(|j| j.child.link.clone())
             .collect();
@@ -554,28 +815,9 @@ impl Cell {
             cubes = insert_cubes(&mut world, scene, order, &mut body_names);
         }
         let mut link_body: BTreeMap<String, RigidBodyHandle> = BTreeMap::new();
-        let mut robot_colliders = Vec::new();
-        let mut pad_colliders = Vec::new();
-        let mut fingers = Vec::new();
         for (name, link) in link_names.iter().zip(&handles.links) {
             link_body.insert(name.clone(), link.body);
             body_names.insert(link.body, format!("link {name}"));
-            if finger_links.contains(name) {
-                fingers.push(Finger {
-                    link: name.clone(),
-                    colliders: link.colliders.iter().map(|c| c.handle).collect(),
-                });
-            }
-            for c in &link.colliders {
-                if finger_links.contains(name) {
-                    if let Some(collider) = world.colliders.get_mut(c.handle) {
-                        collider.user_data = Materials::tag(Material::Pad);
-                    }
-                    pad_colliders.push(c.handle);
-                } else {
-                    robot_colliders.push(c.handle);
-                }
-            }
         }
         let find_joint = |name: &str| -> Option<JointRef> {
             let index = robot_description
@@ -623,6 +865,88 @@ impl Cell {
                 offset: mimic.offset.unwrap_or(0.0),
             });
         }
+        let driver_range = [driver_joint.limit.lower, driver_joint.limit.upper];
+
+        // How every moving gripper link sits on tool0 as a function of the driver.
+        let link_motions = gripper_link_motions(
+            &arm,
+            &gripper,
+            &gripper_joints,
+            &root_from_links,
+            &moving_links,
+        );
+        let mut gripper_bodies: Vec<(String, &rapier3d_urdf::UrdfLinkHandle)> = Vec::new();
+        for (name, link) in link_names.iter().zip(&handles.links) {
+            if moving_links.contains(name) {
+                gripper_bodies.push((name.clone(), link));
+            }
+        }
+        // Meshes on moving gripper links (fingertips, knuckles) collide as their convex hulls.
+        for (name, link) in &gripper_bodies {
+            for c in &link.colliders {
+                if let Some(collider) = world.colliders.get_mut(c.handle)
+                    && let Some(mesh) = collider.shape().as_trimesh()
+                {
+                    let n = mesh.vertices().len();
+                    match SharedShape::convex_hull(mesh.vertices()) {
+                        Some(hull) => collider.set_shape(hull),
+                        None => warnings.push(format!(
+                            "gripper link '{name}': no convex hull of its {n}-vertex mesh; it stays a triangle mesh"
+                        )),
+                    }
+                }
+            }
+        }
+        let with_colliders: Vec<String> = gripper_bodies
+            .iter()
+            .filter(|(_, l)| !l.colliders.is_empty())
+            .map(|(n, _)| n.clone())
+            .collect();
+        let pad_links = choose_pads(
+            &scene.gripper.pad_links,
+            &moving_links,
+            &with_colliders,
+            &link_motions,
+            driver_range,
+            &gripper_path,
+        )?;
+        let mut robot_colliders = Vec::new();
+        let mut pad_colliders = Vec::new();
+        let mut fingers = Vec::new();
+        for (name, link) in link_names.iter().zip(&handles.links) {
+            let pad = pad_links.contains(name);
+            if pad {
+                fingers.push(Finger {
+                    link: name.clone(),
+                    colliders: link.colliders.iter().map(|c| c.handle).collect(),
+                });
+            }
+            for c in &link.colliders {
+                if pad {
+                    if let Some(collider) = world.colliders.get_mut(c.handle) {
+                        collider.user_data = Materials::tag(Material::Pad);
+                    }
+                    pad_colliders.push(c.handle);
+                } else {
+                    robot_colliders.push(c.handle);
+                }
+            }
+        }
+        let width_gain = 1.0 + followers.iter().map(|f| f.multiplier).sum::<f64>();
+        let width_offset: f64 = followers.iter().map(|f| f.offset).sum();
+        let all_prismatic = gripper_joints
+            .iter()
+            .all(|j| j.joint_type == rapier3d_urdf::urdf_rs::JointType::Prismatic);
+        let width = width_map(
+            &world,
+            &fingers,
+            &link_motions,
+            driver_range,
+            all_prismatic.then_some((width_gain, width_offset)),
+            &driver_joint.name,
+            &gripper_path,
+            &mut warnings,
+        )?;
 
         // Frames squeezed away by the loader (tool0, the TCP): find the nearest ancestor
         // link that became a body, and the fixed offset from it.
@@ -643,14 +967,21 @@ impl Cell {
             }
         };
         let tool0 = frame(TOOL0_LINK)?;
-        let tcp = frame(&scene.gripper.tcp_link)?;
+        let mut tcp = frame(&scene.gripper.tcp_link)?;
         // DH base = base_link rotated by pi about z (ROS-Industrial convention).
         let world_from_base = world_from_base_link * kinematics::base_link_from_base();
-        let tool0_from_tcp =
+        let mut tool0_from_tcp =
             root_from_links[TOOL0_LINK].inverse() * root_from_links[&scene.gripper.tcp_link];
+        // The TCP's offset from its link (the vendor RG2 has no TCP link).
+        let offset = Vector3::from(scene.gripper.tcp_offset_m);
+        if offset != Vector3::zeros() {
+            let link_from_tcp = Isometry3::from_parts(offset.into(), UnitQuaternion::identity());
+            tcp.1 *= link_from_tcp;
+            tool0_from_tcp *= link_from_tcp;
+        }
 
         // The planner's copy of the robot: which frame each collider rides on, and how the
-        // fingers move with the width.
+        // gripper's links move with the driver.
         let arm_joint_names: Vec<&str> = arm_chain.iter().map(|j| j.name.as_str()).collect();
         let mut robot_parts = Vec::new();
         for (name, link) in link_names.iter().zip(&handles.links) {
@@ -662,34 +993,18 @@ impl Cell {
             if frame == 0 {
                 continue; // the fixed base: no motion changes what it touches
             }
-            let finger = gripper_joints
-                .iter()
-                .find(|j| &j.child.link == name)
-                .map(|j| {
-                    let (multiplier, offset) = j.mimic.as_ref().map_or((1.0, 0.0), |m| {
-                        (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0))
-                    });
-                    FingerMotion {
-                        tool0_from_link_at_zero: root_from_links[TOOL0_LINK].inverse()
-                            * root_from_links[name],
-                        axis: Vector3::from(*j.axis.xyz),
-                        prismatic: j.joint_type == rapier3d_urdf::urdf_rs::JointType::Prismatic,
-                        multiplier,
-                        offset,
-                    }
-                });
             for c in &link.colliders {
                 robot_parts.push(RobotCollider {
                     collider: c.handle,
                     body: link.body,
                     link: name.clone(),
                     frame,
-                    finger: finger.clone(),
+                    motion: link_motions.get(name).cloned(),
+                    pad: pad_links.contains(name),
                 });
             }
         }
 
-        let driver_urdf_limits = [driver_joint.limit.lower, driver_joint.limit.upper];
         let mut cell = Self {
             world,
             materials,
@@ -702,13 +1017,14 @@ impl Cell {
             arm_damping: scene.robot.joint_damping_nms_rad,
             driver,
             followers,
-            driver_range_m: driver_urdf_limits,
+            driver_range,
+            width,
             gripper_command: GripperCommand {
                 width_m: 0.0,
                 force_n: scene.gripper.force_n,
                 speed_m_s: scene.gripper.speed_m_s,
             },
-            driver_target_m: 0.0,
+            driver_target: 0.0,
             gains: ServoGains::default(),
             pad_colliders,
             fingers,
@@ -823,7 +1139,7 @@ impl Cell {
         mb.apply_displacements(&disp);
         mb.forward_kinematics(bodies, true);
         mb.update_rigid_bodies(bodies, true);
-        self.driver_target_m = driver_q;
+        self.driver_target = driver_q;
         self.gripper_command.width_m = width_m;
         let q_now = self.arm_q();
         self.set_arm_targets(&q_now, &[0.0; ARM_DOF]);
@@ -833,14 +1149,19 @@ impl Cell {
 
     fn driver_for_width(&self, width_m: f64) -> f64 {
         self.driver_for_width_unclamped(width_m)
-            .clamp(self.driver_range_m[0], self.driver_range_m[1])
+            .clamp(self.driver_range[0], self.driver_range[1])
     }
 
     fn driver_for_width_unclamped(&self, width_m: f64) -> f64 {
-        // width = q_driver + sum(multiplier * q_driver + offset) for prismatic fingers.
-        let gain = self.width_gain();
-        let offset: f64 = self.followers.iter().map(|f| f.offset).sum();
-        (width_m - offset) / gain
+        match &self.width {
+            WidthMap::JointSum => {
+                // width = q_driver + sum(multiplier * q_driver + offset) for prismatic fingers.
+                let gain = self.width_gain();
+                let offset: f64 = self.followers.iter().map(|f| f.offset).sum();
+                (width_m - offset) / gain
+            }
+            WidthMap::Pads { table, .. } => table.q_for_width(width_m),
+        }
     }
 
     fn joint_coord(&self, joint: &JointRef) -> f64 {
@@ -929,7 +1250,7 @@ impl Cell {
         if command.width_m != self.gripper_command.width_m {
             // A new goal: the ramp starts where the fingers are, not where the last ramp
             // ended (after a grasp that is 0, far inside the object).
-            self.driver_target_m = self.joint_coord(&self.driver);
+            self.driver_target = self.joint_coord(&self.driver);
         }
         self.gripper_command = *command;
     }
@@ -939,24 +1260,92 @@ impl Cell {
         self.gripper_command
     }
 
-    /// Width between the pads, m (sum of the prismatic finger joints).
+    /// Width between the pads, m: the separation of their inner faces along the closing
+    /// axis, measured on the simulated pad bodies (for the project's RG2, whose fingers are
+    /// two mirrored prismatic joints meeting at the centre, the sum of the finger joints).
     pub fn gripper_width_m(&self) -> f64 {
-        self.joint_coord(&self.driver)
-            + self
-                .followers
-                .iter()
-                .map(|f| self.joint_coord(&f.joint))
-                .sum::<f64>()
+        match self.measured_pads() {
+            Some((width, _)) => width,
+            None => {
+                self.joint_coord(&self.driver)
+                    + self
+                        .followers
+                        .iter()
+                        .map(|f| self.joint_coord(&f.joint))
+                        .sum::<f64>()
+            }
+        }
     }
 
     /// Rate of change of the pad width, m/s.
     pub fn gripper_width_rate_m_s(&self) -> f64 {
-        self.joint_rate(&self.driver)
-            + self
-                .followers
+        match self.measured_pads() {
+            Some((_, rate)) => rate,
+            None => {
+                self.joint_rate(&self.driver)
+                    + self
+                        .followers
+                        .iter()
+                        .map(|f| self.joint_rate(&f.joint))
+                        .sum::<f64>()
+            }
+        }
+    }
+
+    /// The pad separation and its rate measured on the simulated bodies, for a width measured
+    /// between pads ([`WidthMap::Pads`]); `None` for the sum of the finger joints. The rate is
+    /// the two facing points' relative velocity along the closing axis.
+    fn measured_pads(&self) -> Option<(f64, f64)> {
+        let WidthMap::Pads {
+            table,
+            axis_tool0,
+            pads,
+        } = &self.width
+        else {
+            return None;
+        };
+        let placed = |k: usize| -> PlacedPad<'_> {
+            self.fingers[pads[k]]
+                .colliders
                 .iter()
-                .map(|f| self.joint_rate(&f.joint))
-                .sum::<f64>()
+                .filter_map(|h| {
+                    let c = self.world.colliders.get(*h)?;
+                    let body = self.world.bodies.get(c.parent()?)?;
+                    let body_from_collider = c.position_wrt_parent().map(iso_from_pose)?;
+                    Some((
+                        iso_from_pose(body.position()) * body_from_collider,
+                        c.shape(),
+                    ))
+                })
+                .collect()
+        };
+        let axis = self.world_from_tool0().rotation * axis_tool0;
+        let fallback = || {
+            let q = self.joint_coord(&self.driver);
+            (
+                table.width(q),
+                table.slope(q) * self.joint_rate(&self.driver),
+            )
+        };
+        let Some((width, on_a, on_b)) = linkage::pad_separation(&placed(0), &placed(1), &axis)
+        else {
+            return Some(fallback());
+        };
+        let velocity = |k: usize, p: &nalgebra::Point3<f64>| {
+            let body = self.fingers[pads[k]]
+                .colliders
+                .first()
+                .and_then(|h| self.world.colliders.get(*h))
+                .and_then(|c| c.parent())
+                .and_then(|b| self.world.bodies.get(b))?;
+            Some(na_from_vector(
+                body.velocity_at_point(vector_from_na(&p.coords)),
+            ))
+        };
+        match (velocity(0, &on_a), velocity(1, &on_b)) {
+            (Some(va), Some(vb)) => Some((width, (vb - va).dot(&axis))),
+            _ => Some((width, fallback().1)),
+        }
     }
 
     /// The width gained per unit of driver travel: 1 + the followers' `<mimic>` multipliers
@@ -982,20 +1371,57 @@ impl Cell {
     /// cube turned 18.6 deg and slid 11 mm between the pads while they closed (a `slip` at
     /// 20 N). With the motor and the coupling on the same link both are solved together,
     /// whatever the order: `crates/sim/tests/grasp_order.rs` pins that.
+    ///
+    /// For a width measured between pads through a linkage ([`WidthMap::Pads`]) the same holds
+    /// with the local gain `dw/dq` of the table at the driver's current value: the target
+    /// width moves at `speed_m_s` and is mapped to the driver through the table, the force
+    /// limit is `force_n * |dw/dq|` (each pad moves `dw/2` for `dq`, so by virtual work a
+    /// driver torque `tau` squeezes with `tau / |dw/dq|` per pad), and the gains are the
+    /// per-pad ones times `(dw/dq)^2 / 2` (a pad `e` off its target feels the per-pad
+    /// stiffness times `e`). For two prismatic fingers `dw/dq` = 2, and these are the
+    /// expressions above.
     fn apply_gripper_servo(&mut self, dt: f64) {
         let cmd = self.gripper_command;
+        if let WidthMap::Pads { table, .. } = &self.width {
+            let [lo, hi] = table.width_range();
+            let goal = cmd.width_m.clamp(lo, hi);
+            let from = table.width(self.driver_target);
+            let max_step = cmd.speed_m_s.max(0.0) * dt;
+            let next = from + (goal - from).clamp(-max_step, max_step);
+            let target = table
+                .q_for_width(next)
+                .clamp(self.driver_range[0], self.driver_range[1]);
+            let rate = if dt > 0.0 {
+                (target - self.driver_target) / dt
+            } else {
+                0.0
+            };
+            self.driver_target = target;
+            let slope = table
+                .slope(self.joint_coord(&self.driver))
+                .abs()
+                .max(MIN_WIDTH_SLOPE);
+            let gain2 = slope * slope / 2.0;
+            let (k, c, f) = (
+                self.gains.finger_stiffness_n_m * gain2,
+                self.gains.finger_damping_ns_m * gain2,
+                cmd.force_n.max(0.0) * slope,
+            );
+            self.set_motor(self.driver, target, rate, k, c, f);
+            return;
+        }
         let goal = self.driver_for_width(cmd.width_m);
         let gain = self.width_gain();
         let max_step = cmd.speed_m_s.max(0.0) / gain * dt;
-        let delta = (goal - self.driver_target_m).clamp(-max_step, max_step);
-        self.driver_target_m += delta;
+        let delta = (goal - self.driver_target).clamp(-max_step, max_step);
+        self.driver_target += delta;
         let rate = if dt > 0.0 { delta / dt } else { 0.0 };
         let (k, c, f) = (
             self.gains.finger_stiffness_n_m * gain,
             self.gains.finger_damping_ns_m * gain,
             cmd.force_n.max(0.0) * gain,
         );
-        let target = self.driver_target_m;
+        let target = self.driver_target;
         self.set_motor(self.driver, target, rate, k, c, f);
     }
 
@@ -1332,7 +1758,7 @@ impl Cell {
                     let p = world_from_collider * nalgebra::Point3::from(na_from_vector(local));
                     out.push(control::ContactForce {
                         link: robot.link.clone(),
-                        finger: robot.finger.is_some(),
+                        finger: robot.pad,
                         frame: robot.frame,
                         point_m: [p.x, p.y, p.z],
                         force_n: [force.x, force.y, force.z],
@@ -1405,22 +1831,8 @@ impl Cell {
             let Some(collider) = self.world.colliders.get(part.collider) else {
                 continue;
             };
-            let world_from_body = match &part.finger {
-                Some(f) => {
-                    let q = f.multiplier * q_driver + f.offset;
-                    let motion = if f.prismatic {
-                        Isometry3::from_parts(
-                            Translation3::from(f.axis * q),
-                            UnitQuaternion::identity(),
-                        )
-                    } else {
-                        Isometry3::from_parts(
-                            Translation3::identity(),
-                            UnitQuaternion::from_scaled_axis(f.axis.normalize() * q),
-                        )
-                    };
-                    world_from_tool0 * f.tool0_from_link_at_zero * motion
-                }
+            let world_from_body = match &part.motion {
+                Some(motion) => motion.world_from_link(&world_from_tool0, q_driver),
                 None => self.body_pose(part.body),
             };
             let world_from_frame = self.world_from_base * frames[part.frame];
@@ -1435,7 +1847,7 @@ impl Cell {
             {
                 parts.push(geometry::RobotPart {
                     link: part.link.clone(),
-                    kind: if part.finger.is_some() {
+                    kind: if part.pad {
                         geometry::PartKind::Finger
                     } else {
                         geometry::PartKind::Link

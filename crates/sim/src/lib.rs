@@ -14,6 +14,7 @@
 pub mod cell;
 pub mod convert;
 pub mod description;
+mod linkage;
 mod plant;
 pub mod snapshot;
 pub mod urdf_chain;
