@@ -1041,6 +1041,7 @@ impl Cell {
             refused: None,
         };
         cell.couple_fingers();
+        cell.undamp_gripper_joints();
         cell.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
         cell.free_followers();
         cell.arm_limits = std::array::from_fn(|i| {
@@ -1051,6 +1052,32 @@ impl Cell {
         });
         cell.arm_limits_near();
         Ok(cell)
+    }
+
+    /// Removes rapier's default joint damping from the gripper's revolute joints.
+    ///
+    /// rapier gives every free angular DOF of a multibody a damping of 0.1 N m s/rad (linear
+    /// DOFs get none); the URDF asks for none (the loader does not model `<dynamics>`). On
+    /// the vendor-style RG2's six coupled revolute joints that summed to 0.6 N m s/rad at the
+    /// driver, a viscous brake as strong as the finger servo's own damping: at a 1 N grip
+    /// (0.096 N m at the driver) the fingers closed at 12 mm/s instead of the commanded
+    /// 50 mm/s, and grips under 0.6 N did not close within the 5 s gripper budget. The
+    /// project's RG2 (prismatic fingers) and the arm's joints are not touched.
+    fn undamp_gripper_joints(&mut self) {
+        let joints: Vec<JointRef> = std::iter::once(self.driver)
+            .chain(self.followers.iter().map(|f| f.joint))
+            .collect();
+        for joint in joints {
+            if joint.coord < 3 {
+                continue; // a linear DOF: rapier gives it no damping
+            }
+            if let Some((mb, link_id)) = self.world.multibody_joints.get_mut(joint.handle)
+                && let Some(dof) = mb.link(link_id).map(|l| l.assembly_id())
+                && let Some(d) = mb.damping_mut().get_mut(dof)
+            {
+                *d = 0.0;
+            }
+        }
     }
 
     /// Adds the `<mimic>` couplings as multibody DOF couplings.
