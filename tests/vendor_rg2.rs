@@ -1,0 +1,362 @@
+//! The vendor-style OnRobot RG2 description drops in (issue #16): a revolute four-bar (the
+//! driven `finger_joint` and five `<mimic>` joints), STL meshes, no TCP link. It is read from
+//! `../shared/third_party/onrobot_rg2` beside the checkout, never copied into the project;
+//! `tests/data/vendor-rg2.toml` is the default scene with it.
+//!
+//! Its width is tabulated over the driver's range from the pads, its motor squeezes each pad
+//! with the commanded force through the linkage, the default missions pass with it, and its
+//! grip holds and slips where friction says, with one difference from the project's prismatic
+//! RG2 that the linkage explains (see `the_grip_holds_above_coulombs_bound_and_slips_below`).
+//!
+//! Without `../shared` these tests say so and skip; `.ci/run` requires it.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::{Path, PathBuf};
+
+use kinematics::UrModel;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use runner::{FailureKind, Verdict};
+use scene::Scene;
+use sim::{Cell, GripperCommand};
+use ur5cell::run::{RunReport, run_scene};
+
+/// The vendor URDF, relative to `../shared/third_party`.
+const VENDOR_URDF: &str = "onrobot_rg2/rg2.urdf";
+
+/// The TCP of the vendor model: the centre of the pads' contact faces at a 50 mm grip, in
+/// `onrobot_rg2_base_link` (derived in `tests/data/vendor-rg2.toml`).
+const TCP_OFFSET: &str = "gripper.tcp_offset_m=[0.0, 0.0, 0.2117]";
+
+fn repo() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `../shared/third_party/<relative>`, or None (with a line saying what is missing) when the
+/// checkout has no `../shared` beside it.
+fn third_party(relative: &str) -> Option<PathBuf> {
+    let path = repo().join("../shared/third_party").join(relative);
+    if path.exists() {
+        Some(path)
+    } else {
+        eprintln!(
+            "skipped: {} is missing: the third-party robot descriptions live in ../shared/third_party beside the checkout (never copied into it)",
+            path.display()
+        );
+        None
+    }
+}
+
+/// The overrides that put the vendor RG2 on the default scene's arm.
+fn vendor_sets(urdf: &Path, extra: &[String]) -> Vec<String> {
+    let mut sets = vec![
+        format!("gripper.urdf={:?}", urdf.display().to_string()),
+        "gripper.tcp_link=\"onrobot_rg2_base_link\"".to_string(),
+        TCP_OFFSET.to_string(),
+    ];
+    sets.extend_from_slice(extra);
+    sets
+}
+
+fn default_with(sets: &[String]) -> Scene {
+    Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
+}
+
+fn kinds(report: &RunReport) -> Vec<FailureKind> {
+    report
+        .missions
+        .iter()
+        .flat_map(|m| m.failures.iter().map(|f| f.kind))
+        .collect()
+}
+
+#[test]
+fn the_default_missions_pass_with_the_vendor_rg2() {
+    let Some(urdf) = third_party(VENDOR_URDF) else {
+        return;
+    };
+    let scene = default_with(&vendor_sets(&urdf, &[]));
+    // The scene file for users is the same scene.
+    let mut file = Scene::load(&repo().join("tests/data/vendor-rg2.toml"), &[])
+        .expect("tests/data/vendor-rg2.toml loads");
+    file.source = scene.source.clone();
+    assert_eq!(
+        file, scene,
+        "tests/data/vendor-rg2.toml is the default scene with the vendor RG2"
+    );
+
+    let report = run_scene(&scene, 0).expect("it runs");
+    assert_eq!(report.missions.len(), 2);
+    for m in &report.missions {
+        assert_eq!(
+            m.verdict,
+            Verdict::Pass,
+            "mission {}: {:?}",
+            m.name,
+            m.failures
+        );
+        for c in &m.cubes {
+            // Measured: at most 0.91 mm (the project's RG2: 0.6 mm).
+            assert!(c.error_xy_m < 2e-3, "{} {}: {c:?}", m.name, c.name);
+            assert!(c.error_z_m.abs() < 1e-3, "{} {}: {c:?}", m.name, c.name);
+        }
+        for t in &m.tasks {
+            let g = t.grasp.as_ref().expect("a grasp");
+            // The width is the pads' real separation: the 50 mm cube, squeezed a little.
+            assert!(
+                (g.grip_width_m - 0.05).abs() < 1e-3,
+                "{} task {}: {g:?}",
+                m.name,
+                t.task
+            );
+            // Gripped at its centre: the TCP offset is where the pads close.
+            let at = Vector3::from(g.in_hand_at_grip_m);
+            assert!(at.norm() < 1e-3, "{} task {}: {g:?}", m.name, t.task);
+        }
+    }
+}
+
+/// The arm configuration that puts the TCP at the red cube's centre, tool pointing down, with
+/// the fingers closing along the cube's faces (world x).
+fn grasp_configuration(scene: &Scene, cell: &Cell) -> [f64; 6] {
+    let cube = scene.cubes["red"].position_m;
+    let world_from_tcp = Isometry3::from_parts(
+        Translation3::from(Vector3::from(cube)),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_2),
+    );
+    let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
+    let base_from_tcp = cell.world_from_base().inverse() * world_from_tcp;
+    let result = model.ik_tcp(&base_from_tcp, 0.0);
+    model
+        .nearest_within_limits(&result, &scene.robot.home_q_rad)
+        .expect("the red cube is reachable")
+        .q
+}
+
+fn run_for(cell: &mut Cell, seconds: f64) {
+    for _ in 0..(seconds / cell.dt_s()).round() as usize {
+        cell.step().expect("stable step");
+    }
+}
+
+/// `dz/dq / |dw/dq|` of the vendor RG2's pads at the 50 mm grip (q = 0.2952 rad): a pad's
+/// travel away from the flange per unit of width, from the knuckle's 55 mm arm
+/// (0, -0.039592, 0.038177): `(0.039592 cos q - 0.038177 sin q) / (2 (0.039592 sin q +
+/// 0.038177 cos q))` = 26.77 / 96.09.
+const ARC_RATIO: f64 = 0.27862;
+
+/// Acceleration of gravity in the default scene, m/s^2.
+const G: f64 = 9.81;
+
+#[test]
+fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
+    let Some(urdf) = third_party(VENDOR_URDF) else {
+        return;
+    };
+    let base = default_with(&vendor_sets(&urdf, &[]));
+    let probe = Cell::new(&base).expect("the cell builds");
+
+    // The TCP offset is the middle of the pads' contact faces at the 50 mm width: in the
+    // planner's copy of the gripper, the hull points on each pad's inner face span z
+    // symmetrically about the TCP.
+    let tcp_z = probe.tool0_from_tcp().translation.z;
+    let shapes = probe.robot_shapes(&UrModel::ur5(), 0.05);
+    let mut pads = 0;
+    for part in shapes
+        .parts
+        .iter()
+        .filter(|p| p.kind == geometry::PartKind::Finger)
+    {
+        let geometry::Shape::ConvexHull { points_m } = part.solid.shape() else {
+            panic!(
+                "{}: a pad mesh is a convex hull: {:?}",
+                part.link,
+                part.solid.shape()
+            );
+        };
+        let points: Vec<Point3<f64>> = points_m
+            .iter()
+            .map(|p| part.frame_from_part * Point3::from(*p))
+            .collect();
+        let inner = points
+            .iter()
+            .map(|p| p.y.abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (inner - 0.025).abs() < 1e-4,
+            "{}: inner face at {inner} m",
+            part.link
+        );
+        let face: Vec<f64> = points
+            .iter()
+            .filter(|p| p.y.abs() < inner + 1e-4)
+            .map(|p| p.z)
+            .collect();
+        let lo = face.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = face.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            (0.5 * (lo + hi) - tcp_z).abs() < 2e-4 && (hi - lo - 0.0298).abs() < 5e-4,
+            "{}: the contact face spans z {lo:.4} .. {hi:.4} m, the TCP is at {tcp_z:.4} m",
+            part.link
+        );
+        pads += 1;
+    }
+    assert_eq!(pads, 2, "the pads are the two inner fingers");
+
+    let q = grasp_configuration(&base, &probe);
+    let home = format!(
+        "robot.home_q_rad=[{}]",
+        q.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    for force in [3.0, 20.0, 40.0] {
+        let scene = default_with(&vendor_sets(
+            &urdf,
+            &[home.clone(), "gripper.open_width_m=0.07".into()],
+        ));
+        let cube_weight = scene.cubes["red"].mass_kg * G;
+        let mut cell = Cell::new(&scene).expect("the cell builds");
+        run_for(&mut cell, 0.3);
+        cell.command_gripper(&GripperCommand {
+            width_m: 0.0,
+            force_n: force,
+            speed_m_s: 0.05,
+        });
+        run_for(&mut cell, 1.0);
+        let width = cell.gripper_width_m();
+        assert!(
+            (width - 0.05).abs() < 1e-3,
+            "{force} N: the pads stopped at {width} m, not on the 50 mm cube"
+        );
+        let forces = cell.pad_forces_n();
+        assert_eq!(forces.len(), 2, "two pads, the inner fingers: {forces:?}");
+        let per_pad = forces.iter().sum::<f64>() / 2.0;
+        // Only the fingertips touch the cube.
+        let touching: Vec<_> = cell
+            .robot_contact_forces()
+            .into_iter()
+            .filter(|c| Vector3::from(c.force_n).norm() > 1e-3)
+            .collect();
+        assert!(
+            !touching.is_empty() && touching.iter().all(|c| c.finger),
+            "{force} N: {touching:?}"
+        );
+        // The pads slid down the cube's faces as they closed on their arc, and friction
+        // holds part of the motor's torque: it presses the cube into the table. By virtual
+        // work, torque = F |dw/dq| = 2 N |dw/dq| / 2 + (table force - weight) dz/dq, so
+        // N = F - ARC_RATIO (table - weight). Measured: 2.67, 18.91 and 38.25 N per pad at 3,
+        // 20 and 40 N, the cube pressed down by 1.18, 3.92 and 6.42 N: within 0.1 % of that.
+        let table: f64 = cell
+            .contacts()
+            .iter()
+            .filter(|c| {
+                matches!(&c.a, control::BodyRef::Table(_))
+                    && matches!(&c.b, control::BodyRef::Cube(n) if n == "red")
+            })
+            .map(|c| c.force_n)
+            .sum();
+        let pressed = table - cube_weight;
+        let expected = force - ARC_RATIO * pressed;
+        assert!(
+            (per_pad - expected).abs() < 0.01 * force,
+            "{force} N commanded: {per_pad:.3} N per pad measured ({forces:?}), {expected:.3} N \
+             expected with the cube pressed {pressed:.3} N into the table"
+        );
+        assert!(
+            (per_pad - force).abs() < 0.12 * force,
+            "{force} N commanded, {per_pad:.2} N per pad ({forces:?})"
+        );
+        cell.command_gripper(&GripperCommand {
+            width_m: 0.11,
+            force_n: force,
+            speed_m_s: 0.05,
+        });
+        run_for(&mut cell, 2.5);
+        let open = cell.gripper_width_m();
+        assert!(
+            open > 0.103,
+            "{force} N: opened to {open} m only (the stroke ends at 104.1 mm)"
+        );
+    }
+}
+
+/// Coulomb's bound with the lift's acceleration, N.
+fn bound(mass: f64, mu: f64) -> f64 {
+    mass * (9.81 + runner::CARTESIAN_ACCEL_M_S2) / (2.0 * mu)
+}
+
+fn segregation_at(urdf: &Path, mass: f64, mu: f64, force: f64) -> RunReport {
+    let mut list = vec![
+        format!("gripper.pad_friction={mu}"),
+        format!("gripper.force_n={force}"),
+    ];
+    for cube in ["red", "green", "blue"] {
+        list.push(format!("cubes.{cube}.mass_kg={mass}"));
+    }
+    let mut s = default_with(&vendor_sets(urdf, &list));
+    s.missions.retain(|m| m.name == "segregation");
+    run_scene(&s, 0).expect("runs")
+}
+
+fn slipped(report: &RunReport) -> bool {
+    kinds(report)
+        .iter()
+        .any(|k| matches!(k, FailureKind::Slip | FailureKind::Drop))
+}
+
+/// The grip is friction's, as with the project's RG2 (tests/grasp.rs): 10 % above Coulomb's
+/// bound `m (g + a) / (2 mu)` the cube is carried; 10 % below it slips, at pad friction 0.3.
+///
+/// One difference is the linkage's, not the solver's: the pads swing on the knuckles' arc,
+/// moving away from the flange as they close (dz/dq = 26.8 mm/rad against dw/dq = 96.1 mm/rad
+/// at the 50 mm grip), so a held cube's weight, through pad friction, turns the driver
+/// towards closing. By virtual work each pad's normal force is then `F + r f`, with `f` the
+/// friction each pad carries and `r = 2 (dz/dq) / |dw/dq| = 0.56`, and the cube slips only
+/// below `(1 - mu r)` times Coulomb's bound: 0.83 at mu 0.3, where it is measured to slip at
+/// 0.9 and be carried at 1.1, but 0.33 at mu 1.2, where a 2 kg cube is carried at 0.6 of the
+/// bound and slips at 0.3 (measured: carried 0.37 mm in the hand at 0.6, slipped at 0.4, 0.3
+/// and 0.2). A real RG2 is not back-drivable through its gears; this model is.
+#[test]
+fn the_grip_holds_above_coulombs_bound_and_slips_below() {
+    let Some(urdf) = third_party(VENDOR_URDF) else {
+        return;
+    };
+    for (mass, mu) in [(0.05, 0.3), (1.0, 0.3)] {
+        let b = bound(mass, mu);
+        let below = segregation_at(&urdf, mass, mu, 0.9 * b);
+        assert!(
+            slipped(&below),
+            "{mass} kg, mu {mu}: at 0.9 x {b:.2} N it should slip: {:?}",
+            kinds(&below)
+        );
+        let above = segregation_at(&urdf, mass, mu, 1.1 * b);
+        assert_eq!(
+            above.verdict,
+            Verdict::Pass,
+            "{mass} kg, mu {mu}: at 1.1 x {b:.2} N it should be carried: {:?}",
+            kinds(&above)
+        );
+    }
+    // Grippy pads on a heavy cube: the linkage tightens under the load.
+    let (mass, mu) = (2.0, 1.2);
+    let b = bound(mass, mu);
+    for (factor, carried) in [(1.1, true), (0.6, true), (0.3, false)] {
+        let r = segregation_at(&urdf, mass, mu, factor * b);
+        if carried {
+            assert_eq!(
+                r.verdict,
+                Verdict::Pass,
+                "{mass} kg, mu {mu}: at {factor} x {b:.2} N it should be carried: {:?}",
+                kinds(&r)
+            );
+        } else {
+            assert!(
+                slipped(&r),
+                "{mass} kg, mu {mu}: at {factor} x {b:.2} N it should slip: {:?}",
+                kinds(&r)
+            );
+        }
+    }
+}
