@@ -124,6 +124,8 @@ fn base_scene_loads_with_documented_defaults() {
     assert_eq!(scene.gripper.pad_friction, 0.8);
     assert_eq!(scene.gripper.open_width_m, 0.08);
     assert_eq!(scene.gripper.tcp_link, "rg2_tcp");
+    assert_eq!(scene.gripper.tcp_offset_m, [0.0; 3]);
+    assert!(scene.gripper.pad_links.is_empty());
     assert_eq!(scene.motion, Motion::default());
     assert_eq!(scene.limits, Limits::default());
     assert_eq!(scene.verdict, VerdictRules::default());
@@ -507,6 +509,35 @@ fn validate_rechecks_a_scene_changed_after_loading() {
     let e = off.validate().expect_err("off the table");
     has(e.problems(), "cubes.red.position_m", "over no table");
     assert!(e.to_string().starts_with("<scene>: "), "{e}");
+}
+
+#[test]
+fn gripper_tcp_offset_and_pad_links() {
+    let p = with_sets(&[
+        "gripper.tcp_offset_m=[0.0, 1.5, -0.2]",
+        "gripper.pad_links=[\"a\", \"b\", \"a\"]",
+    ]);
+    has(&p, "gripper.tcp_offset_m[1]", "must be between");
+    has(&p, "gripper.pad_links[2]", "names link \"a\" twice");
+    assert!(!p.iter().any(|p| p.path == "gripper.tcp_offset_m[2]"));
+    let p = with_sets(&[
+        "gripper.pad_links=[\"a\", 3]",
+        "gripper.tcp_offset_m=[0.0, 0.1]",
+    ]);
+    has(&p, "gripper.pad_links[1]", "expected");
+    has(&p, "gripper.tcp_offset_m", "");
+    let scene = ok(
+        BASE,
+        &[
+            "gripper.tcp_offset_m=[0.0, 0.0, 0.2117]",
+            "gripper.pad_links=[\"left_inner_finger\", \"right_inner_finger\"]",
+        ],
+    );
+    assert_eq!(scene.gripper.tcp_offset_m, [0.0, 0.0, 0.2117]);
+    assert_eq!(
+        scene.gripper.pad_links,
+        ["left_inner_finger", "right_inner_finger"]
+    );
 }
 
 #[test]

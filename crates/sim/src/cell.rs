@@ -376,7 +376,7 @@ fn width_map(
         return Err(err(
             "robot".into(),
             format!(
-                "the width is measured between two pads, and the pads are {} links ({}): name two with gripper.pad_links",
+                "the width is measured between two pads, and {} links are pads ({}): name two with gripper.pad_links",
                 names.len(),
                 names.join(", ")
             ),
