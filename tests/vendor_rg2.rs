@@ -317,7 +317,13 @@ fn slipped(report: &RunReport) -> bool {
 /// below `(1 - mu r)` times Coulomb's bound: 0.83 at mu 0.3, where it is measured to slip at
 /// 0.9 and be carried at 1.1, but 0.33 at mu 1.2, where a 2 kg cube is carried at 0.6 of the
 /// bound and slips at 0.3 (measured: carried 0.37 mm in the hand at 0.6, slipped at 0.4, 0.3
-/// and 0.2). A real RG2 is not back-drivable through its gears; this model is.
+/// and 0.2). The model's joints are frictionless, so the load back-drives the driver; whether
+/// a real RG2's gearing lets it is not known here (robot-facts.md does not say).
+///
+/// Not asserted: the default 0.1 kg cube at pad friction 0.8, gripped with 0.58-0.71 N (far
+/// below the RG2's 3 N minimum), slips or not from task to task (0.6x slips; 0.9x carried;
+/// 1.1x slips on the second task; 1.25x and above carried), where the project's RG2 slips
+/// at 0.9x and is carried at 1.1x.
 #[test]
 fn the_grip_holds_above_coulombs_bound_and_slips_below() {
     let Some(urdf) = third_party(VENDOR_URDF) else {

@@ -885,7 +885,7 @@ impl Cell {
         // rapier3d-urdf loads every collision mesh as a triangle mesh (`TriMeshFlags::all`).
         // Measured with the vendor-style RG2 (its STL fingers' contact faces are flat, so the
         // hull keeps them exactly): as triangle meshes the default mission passed but ran 4.3x
-        // slower (12.5 s against 2.9 s wall), the pads used 86-98 % of their friction against
+        // slower (12.5 s against 2.9 s wall), the pads used 77-98 % of their friction against
         // 38-49 % as hulls, and a 1 kg cube at pad friction 0.3 was carried at 0.9x Coulomb's
         // bound (per-triangle contacts squeeze more than the motor does); as hulls it slips
         // there and is carried at 1.1x, as with the project's RG2. The gripper body and arm
