@@ -3,12 +3,12 @@
 //!
 //! A mission is a list of tasks from the scene: pick a cube, place it on a table or on another
 //! cube. Each task is planned before it moves ([`plan`]: grasp and place poses, IK branches,
-//! collision-checked paths), then executed through the joint servo ([`execute`]: approach,
+//! collision-checked paths), then executed through the joint servo (`execute`: approach,
 //! descend, close, lift, carry, place, release, retreat, with the cube re-measured in the hand
-//! before the place), while the watch checks every step ([`watch`]: collisions, the arm's
+//! before the place), while the watch checks every step (`watch`: collisions, the arm's
 //! protective stop, following errors, slips, drops, disturbed cubes). At the end, after a
 //! settle with the gripper open and withdrawn, every cube is judged against a target computed
-//! from the scene ([`judge`]). Before the first task moves, the whole mission is planned on
+//! from the scene (`judge`). Before the first task moves, the whole mission is planned on
 //! the start poses, so a mission that cannot be done is refused with the reason
 //! (`ik_unreachable`, `singular_path`, `no_path`) before anything moves.
 //!

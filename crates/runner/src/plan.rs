@@ -19,7 +19,7 @@
 //!   (twice) if nothing is clear at that height.
 //!
 //! Every motion is checked against the tables, the floor and every cube where perception says
-//! it is ([`crate::clearance`]): joint moves with `motion.clearance_m`, the lines near the
+//! it is (`clearance`): joint moves with `motion.clearance_m`, the lines near the
 //! cube with `motion.approach_clearance_m`. The fingers may touch the cube they grasp, the
 //! held cube may touch its support at the start of the lift and its target at the end of the
 //! place. When no candidate is clear, the task is refused with `no_path` naming the body in
