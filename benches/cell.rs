@@ -89,7 +89,7 @@ fn mission_default(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("default_both_sequences", |b| {
         b.iter(|| {
-            let report = ur5cell::run::run_scene(black_box(&scene), 0).expect("runs");
+            let report = cellrun::run_scene(black_box(&scene), 0).expect("runs");
             assert_eq!(report.verdict, runner::Verdict::Pass);
             report.steps
         })

@@ -12,8 +12,11 @@ pub mod plots;
 pub mod quality;
 pub mod record;
 pub mod replay;
-pub mod run;
 pub mod sweep;
+
+/// The run of a whole scene, now the `cellrun` crate: `ur5cell::run::run_scene` and the other
+/// old paths keep working.
+pub use cellrun as run;
 
 use std::ffi::OsStr;
 use std::io::IsTerminal as _;

@@ -31,7 +31,7 @@ use scene::Scene;
 use serde::Serialize;
 use sim::{BuildOrder, Cell};
 
-use crate::run::{RunReport, run_scene};
+use cellrun::{RunReport, run_scene};
 
 /// Placement bound, m.
 pub const PLACEMENT_M: f64 = 0.001;
@@ -132,7 +132,7 @@ pub enum QualityError {
     Scene(#[from] scene::SceneError),
     /// A run could not happen.
     #[error(transparent)]
-    Run(#[from] crate::run::RunError),
+    Run(#[from] cellrun::RunError),
     /// Something else.
     #[error("{0}")]
     Other(String),
@@ -480,8 +480,8 @@ fn body_order(options: &Options) -> Result<f64, QualityError> {
         .par_iter()
         .map(|(k, order)| {
             let scene = order_scene(options, *k)?;
-            let mut cell = Cell::with_order(&scene, order).map_err(crate::run::RunError::from)?;
-            let model = crate::run::controller_model(&scene, &cell)?;
+            let mut cell = Cell::with_order(&scene, order).map_err(cellrun::RunError::from)?;
+            let model = cellrun::controller_model(&scene, &cell)?;
             let report = runner::run_mission(
                 &mut cell,
                 &scene,

@@ -1,6 +1,6 @@
 //! Recording a run at a fixed rate of simulated time, for replays, plots and other tools.
 //!
-//! [`Recorder`] is an [`Observer`]: give it to [`crate::run::run_scene_observed`], then
+//! [`Recorder`] is an [`Observer`]: give it to [`cellrun::run_scene_observed`], then
 //! [`Recorder::finish`] it with the run's report into a [`Recording`]. It samples every
 //! `1 / rate_hz` s of simulated time (read from the cell, so the same run gives the same
 //! recording), and remembers every task phase change. Between samples a step costs one
@@ -20,7 +20,7 @@ use serde::Serialize;
 use sim::Cell;
 use sim::snapshot::Layout;
 
-use crate::run::{Observer, RunReport};
+use cellrun::{Observer, RunReport};
 
 /// The sampling rate `mission --record/--replay/--plots` use, Hz of simulated time.
 pub const DEFAULT_RATE_HZ: f64 = 30.0;

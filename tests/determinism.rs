@@ -112,7 +112,7 @@ fn the_same_scene_and_seed_give_the_same_report_in_and_across_processes() {
         .collect();
     let scene = scene::Scene::load(&scene_path, &sets).expect("scene loads");
     let in_process = || {
-        let report = ur5cell::run::run_scene(&scene, 7).expect("the scene runs");
+        let report = cellrun::run_scene(&scene, 7).expect("the scene runs");
         serde_json::to_string_pretty(&report).expect("serialise") + "\n"
     };
     let (c, d) = (in_process(), in_process());

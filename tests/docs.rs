@@ -147,7 +147,7 @@ fn every_recording_field_is_in_docs_recording_md() {
     )
     .expect("the scene loads");
     let mut recorder = Recorder::new(&scene, 0, DEFAULT_RATE_HZ);
-    let report = ur5cell::run::run_scene_observed(&scene, 0, &mut recorder).expect("it runs");
+    let report = cellrun::run_scene_observed(&scene, 0, &mut recorder).expect("it runs");
     let recording = recorder.finish(Some(&report));
     let mut bytes = Vec::new();
     recording.write_jsonl(&mut bytes).expect("written");

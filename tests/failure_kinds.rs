@@ -13,7 +13,7 @@ use std::path::Path;
 
 use runner::FailureKind;
 use scene::Scene;
-use ur5cell::run::{RunReport, run_scene};
+use cellrun::{RunReport, run_scene};
 
 fn scene(file: &str, sets: &[&str]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

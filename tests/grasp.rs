@@ -7,7 +7,7 @@ use std::path::Path;
 
 use runner::{FailureKind, Verdict};
 use scene::Scene;
-use ur5cell::run::{RunReport, run_scene};
+use cellrun::{RunReport, run_scene};
 
 fn scene(sets: &[String]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");

@@ -10,7 +10,7 @@ use std::process::Command;
 
 use runner::Verdict;
 use scene::Scene;
-use ur5cell::run::{RunError, run_scene};
+use cellrun::{RunError, run_scene};
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

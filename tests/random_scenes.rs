@@ -6,7 +6,7 @@ use std::path::Path;
 
 use runner::{FailureKind, Verdict};
 use scene::Scene;
-use ur5cell::run::run_scene;
+use cellrun::run_scene;
 
 /// Generated scenes the suite runs (the CI budget allows about this many; `quality` and
 /// `sweep --random-scenes` run hundreds).

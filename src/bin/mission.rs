@@ -11,7 +11,7 @@ use anyhow::Context;
 use clap::Parser;
 use runner::Verdict;
 use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
-use ur5cell::run::{RunReport, run_scene, run_scene_observed};
+use cellrun::{RunReport, run_scene, run_scene_observed};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging};
 
 /// The most runs `--bench` takes (a bound clap can print).
@@ -188,7 +188,7 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
             continue;
         }
         let mut cell = sim::Cell::new(&scene)?;
-        let model = ur5cell::run::controller_model(&scene, &cell)?;
+        let model = cellrun::controller_model(&scene, &cell)?;
         let options = runner::RunOptions { seed: args.seed };
         let _ = writeln!(out, "mission {}:", mission.name);
         match runner::plan_mission(&mut cell, &scene, mission, &model, &options)? {

@@ -8,7 +8,7 @@ use runner::Verdict;
 use scene::Scene;
 
 use super::{Plan, SweepError};
-use crate::run::{RunReport, run_scene};
+use cellrun::{RunReport, run_scene};
 
 /// How one run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -138,7 +138,7 @@ impl RunRow {
 }
 
 /// Runs `scene` (or records why it cannot run) with `seed`: never fails and never panics. A
-/// [`crate::run::RunError`] or a panic inside the simulation becomes an `error` row.
+/// [`cellrun::RunError`] or a panic inside the simulation becomes an `error` row.
 pub fn run_one(
     point: usize,
     values: &[String],

@@ -1,6 +1,11 @@
-//! Running a whole scene: every mission in order, each on a freshly built cell (the reset
-//! between sequences), with the report the `mission` binary writes. Shared by `mission`,
-//! `sweep` and anything else that runs scenes, so they all judge runs the same way.
+//! Running a whole scene on the simulated cell: every mission in order, each on a freshly
+//! built [`sim::Cell`] (the reset between sequences), driven by the `runner`, with the report
+//! the `mission` binary writes ([`RunReport`], `docs/report.md`). The binaries, the sweep, the
+//! quality suite and the recorder share it, so they all judge runs the same way.
+//!
+//! It also owns the controller's model of the arm ([`controller_model`]: the DH parameters
+//! checked against the URDF that is simulated) and the [`Observer`] through which a recorder
+//! watches every step and phase. It returns data and prints nothing.
 
 use std::time::Instant;
 
