@@ -8,15 +8,15 @@
 //! `NO_COLOR`) and the version string with the git commit ([`VERSION`]).
 //! It knows nothing of what the binaries do with a scene.
 
-pub mod plots;
 pub mod quality;
-pub mod record;
-pub mod replay;
 pub mod sweep;
 
 /// The run of a whole scene, now the `cellrun` crate: `ur5cell::run::run_scene` and the other
 /// old paths keep working.
 pub use cellrun as run;
+/// The recording and its readers, now the `viz` crate: `ur5cell::record`, `ur5cell::replay`
+/// and `ur5cell::plots` keep working.
+pub use viz::{plots, record, replay};
 
 use std::ffi::OsStr;
 use std::io::IsTerminal as _;

@@ -135,7 +135,7 @@ fn every_failure_kind_is_in_docs_report_md() {
 /// `docs/recording.md`, in backticks.
 #[test]
 fn every_recording_field_is_in_docs_recording_md() {
-    use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
+    use viz::record::{DEFAULT_RATE_HZ, Recorder};
     // A short run that fails (its mission time runs out): frames, phases, a plan and a failure.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
     let scene = scene::Scene::load(

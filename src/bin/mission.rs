@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Parser;
 use runner::Verdict;
-use ur5cell::record::{DEFAULT_RATE_HZ, Recorder};
+use viz::record::{DEFAULT_RATE_HZ, Recorder};
 use cellrun::{RunReport, run_scene, run_scene_observed};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging};
 
@@ -170,7 +170,7 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.plots {
         // The plots' font (a bad UR5CELL_FONT, or none at all) is checked before the run.
-        ur5cell::plots::register_font()?;
+        viz::chart::register_font()?;
         std::fs::create_dir_all(dir)
             .with_context(|| format!("--plots {}: cannot create the folder", dir.display()))?;
     }
@@ -363,7 +363,7 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
     Ok(report)
 }
 
-fn write_recording(args: &Args, recording: &ur5cell::record::Recording) -> anyhow::Result<()> {
+fn write_recording(args: &Args, recording: &viz::record::Recording) -> anyhow::Result<()> {
     if let Some(path) = &args.record {
         let file = std::fs::File::create(path)
             .with_context(|| format!("writing the recording {}", path.display()))?;
@@ -376,14 +376,14 @@ fn write_recording(args: &Args, recording: &ur5cell::record::Recording) -> anyho
     }
     if let Some(path) = &args.replay {
         let title = args.scene.scene.display().to_string();
-        let html = ur5cell::replay::replay_html(recording, &title)
+        let html = viz::replay::replay_html(recording, &title)
             .context("serialising the recording for the replay")?;
         std::fs::write(path, html)
             .with_context(|| format!("writing the replay {}", path.display()))?;
         tracing::info!("wrote the replay {}", path.display());
     }
     if let Some(dir) = &args.plots {
-        let files = ur5cell::plots::write_plots(recording, dir).context("writing the plots")?;
+        let files = viz::plots::write_plots(recording, dir).context("writing the plots")?;
         tracing::info!("wrote {} plots into {}", files.len(), dir.display());
     }
     Ok(())

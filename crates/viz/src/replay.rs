@@ -1,7 +1,7 @@
 //! `mission --replay FILE.html`: one self-contained HTML page that replays a [`Recording`]
 //! in 3D in any browser, with no network and no external script.
 //!
-//! The page is `assets/replay/replay.html` with the recording embedded as JSON and the
+//! The page is this crate's `assets/replay/replay.html` with the recording embedded as JSON and the
 //! hand-written renderer `assets/replay/replay.js` inlined (a 2D canvas, a perspective
 //! projection and the painter's algorithm over the collision shapes' faces). It has
 //! play/pause, a time slider, a speed choice, the current mission, task and phase, and the

@@ -8,158 +8,25 @@
 //! - `cube_heights`: every cube's height over time, in its colour.
 //!
 //! Time plots mark the task starts (grey), mission starts (black) and failures (red) with
-//! vertical lines, each failure labelled with its kind at the top of its line. Text needs a
-//! TrueType font, looked for at run time: `$UR5CELL_FONT` (alone: a bad one is an error), else
-//! the usual DejaVu / Liberation paths, then any `.ttf` under `/usr/share/fonts` (Debian:
-//! `fonts-dejavu-core`).
+//! vertical lines, each failure labelled with its kind at the top of its line. The font, the
+//! PNG encoding and the palette are [`crate::chart`]'s.
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::chart::{PALETTE, encode_png, palette, rgb};
 use crate::record::{Event, Frame, Geometry, Recording};
+
+/// The font and the error, where they were before [`crate::chart`] held them for every chart.
+pub use crate::PlotError;
+pub use crate::chart::{FONT, FONT_CANDIDATES, FONT_VARIABLE, register_font};
 
 /// Pixel size of each PNG (and SVG).
 pub const PLOT_SIZE_PX: (u32, u32) = (1200, 900);
-/// The font family the plots use; [`register_font`] registers it.
-pub const FONT: &str = "sans-serif";
-/// Well-known font files tried before searching `/usr/share/fonts`.
-pub const FONT_CANDIDATES: &[&str] = &[
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-    "/System/Library/Fonts/Supplemental/Arial.ttf",
-    "C:\\Windows\\Fonts\\arial.ttf",
-];
-
-/// Why the plots could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// No usable TrueType font.
-    #[error(
-        "no TrueType font for the plots' text: set UR5CELL_FONT=FILE.ttf or install one (Debian: fonts-dejavu-core)"
-    )]
-    NoFont,
-    /// `UR5CELL_FONT` is set but names a file that is missing, unreadable or not a font.
-    #[error("UR5CELL_FONT={}: {reason}", path.display())]
-    FontVariable {
-        /// The file the variable names.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// The recording has no frame.
-    #[error("the recording is empty: nothing to plot")]
-    Empty,
-    /// Writing a file failed.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// plotters or the PNG encoder failed.
-    #[error("{}: {message}", path.display())]
-    Draw {
-        /// The plot's file.
-        path: PathBuf,
-        /// What failed.
-        message: String,
-    },
-}
-
-/// The environment variable that names the plots' font file.
-pub const FONT_VARIABLE: &str = "UR5CELL_FONT";
-
-/// What the font lookup found, once per process.
-#[derive(Debug, Clone)]
-enum FontLookup {
-    /// Registered from this file.
-    Found(PathBuf),
-    /// [`FONT_VARIABLE`] names a file that cannot be used (why).
-    BadVariable(PathBuf, String),
-    /// No usable font anywhere.
-    None,
-}
-
-/// Registers a TrueType font as [`FONT`] for plotters (once per process); required before
-/// drawing any text, SVG included. Returns the font file used.
-///
-/// `$UR5CELL_FONT`, when set and not empty, is the only file tried: one that is missing,
-/// unreadable or not a font is [`PlotError::FontVariable`], never a silent fallback. Else
-/// the [`FONT_CANDIDATES`], then any `.ttf` under `/usr/share/fonts`; none is
-/// [`PlotError::NoFont`].
-pub fn register_font() -> Result<PathBuf, PlotError> {
-    static LOOKUP: OnceLock<FontLookup> = OnceLock::new();
-    match LOOKUP.get_or_init(find_and_register_font) {
-        FontLookup::Found(path) => Ok(path.clone()),
-        FontLookup::BadVariable(path, reason) => Err(PlotError::FontVariable {
-            path: path.clone(),
-            reason: reason.clone(),
-        }),
-        FontLookup::None => Err(PlotError::NoFont),
-    }
-}
-
-/// Registers `bytes` as [`FONT`]; whether plotters could read them as a font.
-fn register_font_bytes(bytes: Vec<u8>) -> bool {
-    // plotters keeps fonts for the whole process: leaking one file is intended.
-    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-    plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok()
-}
-
-fn find_and_register_font() -> FontLookup {
-    if let Some(path) = std::env::var_os(FONT_VARIABLE).filter(|v| !v.is_empty()) {
-        let path = PathBuf::from(path);
-        return match std::fs::read(&path).map(register_font_bytes) {
-            Err(e) => FontLookup::BadVariable(path, format!("cannot read the font file: {e}")),
-            Ok(true) => FontLookup::Found(path),
-            Ok(false) => {
-                FontLookup::BadVariable(path, "not a TrueType or OpenType font".to_string())
-            }
-        };
-    }
-    for path in font_files() {
-        let Ok(bytes) = std::fs::read(&path) else {
-            continue;
-        };
-        if register_font_bytes(bytes) {
-            return FontLookup::Found(path);
-        }
-    }
-    FontLookup::None
-}
-
-fn font_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = FONT_CANDIDATES.iter().map(PathBuf::from).collect();
-    let mut stack = vec![PathBuf::from("/usr/share/fonts")];
-    let mut found = Vec::new();
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("ttf"))
-            {
-                found.push(path);
-            }
-        }
-    }
-    found.sort();
-    files.extend(found);
-    files
-}
 
 /// Writes every plot of `recording` into `dir` (created if needed) as PNG and SVG, and
 /// returns the files written.
@@ -216,21 +83,15 @@ pub fn write_plots(recording: &Recording, dir: &Path) -> Result<Vec<PathBuf>, Pl
     Ok(written)
 }
 
-fn write_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<(), PlotError> {
-    let draw_err = |e: png::EncodingError| PlotError::Draw {
+fn write_png(path: &Path, rgb: &[u8], size: (u32, u32)) -> Result<(), PlotError> {
+    let bytes = encode_png(rgb, size).map_err(|e| PlotError::Draw {
         path: path.to_path_buf(),
         message: e.to_string(),
-    };
-    let file = std::fs::File::create(path).map_err(|source| PlotError::Io {
+    })?;
+    std::fs::write(path, bytes).map_err(|source| PlotError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(draw_err)?;
-    writer.write_image_data(rgb).map_err(draw_err)?;
-    writer.finish().map_err(draw_err)
+    })
 }
 
 /// The instants marked on every time plot, s.
@@ -279,23 +140,8 @@ enum Plot {
     Slip,
 }
 
-/// The palette of the joints and pads.
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
 fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
-}
-
-fn rgb(c: [f64; 3]) -> RGBColor {
-    let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    RGBColor(byte(c[0]), byte(c[1]), byte(c[2]))
 }
 
 /// `[lo, hi]` of `values` with a margin; never empty.
@@ -440,7 +286,7 @@ impl Plot {
                         let points = frames[from..end].iter().map(|f| (f.tcp[a], f.tcp[b]));
                         start = end;
                         let m = first.mission;
-                        let color = PALETTE[m % PALETTE.len()];
+                        let color = palette(m);
                         let series = chart
                             .draw_series(LineSeries::new(points, color.stroke_width(2)))
                             .map_err(err)?;
@@ -501,7 +347,7 @@ impl Plot {
                     marks,
                 )?;
                 for p in 0..pads {
-                    let color = PALETTE[(p + 1) % PALETTE.len()];
+                    let color = palette(p + 1);
                     chart
                         .draw_series(LineSeries::new(
                             frames
@@ -736,7 +582,7 @@ fn draw_slip<DB: DrawingBackend>(
         marks,
     )?;
     for p in 0..pads {
-        let color = PALETTE[(p + 3) % PALETTE.len()];
+        let color = palette(p + 3);
         let points = |value: &dyn Fn(&Frame) -> f64| -> Vec<(f64, f64)> {
             frames
                 .iter()
