@@ -6,10 +6,8 @@
 //! error is printed (one line per cause on stderr, each prefixed with the program's name), the
 //! log set-up ([`init_logging`]: `RUST_LOG`, colour only on a terminal and never with
 //! `NO_COLOR`) and the version string with the git commit ([`VERSION`]).
-//! It knows nothing of what the binaries do with a scene.
-
-pub mod quality;
-pub mod sweep;
+//! It knows nothing of what the binaries do with a scene: that is the crates below it
+//! (`cellrun`, `viz`, `sweep`, `quality`), re-exported here under their old paths.
 
 /// The run of a whole scene, now the `cellrun` crate: `ur5cell::run::run_scene` and the other
 /// old paths keep working.
@@ -17,6 +15,9 @@ pub use cellrun as run;
 /// The recording and its readers, now the `viz` crate: `ur5cell::record`, `ur5cell::replay`
 /// and `ur5cell::plots` keep working.
 pub use viz::{plots, record, replay};
+/// The sweeps and the quality suite, now crates of their own: `ur5cell::sweep` and
+/// `ur5cell::quality` keep working.
+pub use {::quality, ::sweep};
 
 use std::ffi::OsStr;
 use std::io::IsTerminal as _;

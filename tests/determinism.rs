@@ -152,7 +152,7 @@ fn sweep_runs(scene: &Path, jobs: u32, dir: &Path) -> String {
 
 /// `runs.csv` as (seed, state_hash) per run, and the records without their wall time.
 fn hashes_and_rows(csv: &str) -> (Vec<(String, String)>, Vec<Vec<String>>) {
-    let records = ur5cell::sweep::parse_csv(csv).expect("runs.csv parses");
+    let records = sweep::parse_csv(csv).expect("runs.csv parses");
     let (header, runs) = records.split_first().expect("a header");
     let column = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (seed, hash, wall) = (column("seed"), column("state_hash"), column("wall_time_s"));

@@ -1,11 +1,11 @@
-//! `quality`: the quality suite. Runs every check of `ur5cell::quality` with the given scene
+//! `quality`: the quality suite. Runs every check of the `quality` crate with the given scene
 //! overrides, prints each figure against its bound, writes the outcome as JSON, and exits 0
 //! when every check passes, 1 when one misses, 2 when the suite could not run.
 
 use std::path::PathBuf;
 
 use clap::Parser;
-use ur5cell::quality::{Options, default_root, run};
+use quality::{Options, default_root, run};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, exit_could_not_run, init_logging};
 
 /// Exit codes and environment variables, after the options in `--help`.

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use ur5cell::sweep::{
+use sweep::{
     Manifest, Outcome, Param, PointSummary, RunRow, Shard, SweepError, SweepSpec, THRESHOLD_FILE,
     ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, run_plan,
     summarize, threshold_json, write_outputs,
@@ -256,7 +256,7 @@ fn progress(len: usize, quiet: bool) -> ProgressBar {
     bar
 }
 
-fn run_grid(args: &RunArgs, plan: &ur5cell::sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
+fn run_grid(args: &RunArgs, plan: &sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
     let bar = progress(plan.runs(), args.quiet);
     let passes = AtomicUsize::new(0);
     let wall = Instant::now();
@@ -375,7 +375,7 @@ fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
 
 fn search(
     args: &RunArgs,
-    plan: &ur5cell::sweep::Plan,
+    plan: &sweep::Plan,
     spec: &ThresholdSpec,
     jobs: usize,
 ) -> Result<i32, SweepError> {

@@ -6,24 +6,19 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
-use super::csv::{csv_line, parse_csv};
-use super::exec::{Outcome, RunRow};
-use super::plot::{PLOT_PNG_FILE, PLOT_SVG_FILE, plot_png, plot_svg};
-use super::stats::{WILSON_Z_95, distinct_runs, wilson_interval};
-use super::values::{Grid, Param, Shard};
-use super::{SweepError, SweepSpec};
+use crate::SweepError;
+use crate::csv::{reader, write_csv};
+use crate::exec::{Outcome, RunRow};
+use crate::plot::{PLOT_PNG_FILE, PLOT_SVG_FILE, plot_png, plot_svg};
+use crate::summary::{MANIFEST_FILE, MANIFEST_FORMAT, Manifest, PointSummary, summarize};
+use crate::values::{Grid, Param, Shard};
 
 /// One row per run.
 pub const RUNS_FILE: &str = "runs.csv";
 /// One row per grid point.
 pub const SUMMARY_FILE: &str = "summary.csv";
-/// What the sweep was: read by `merge`.
-pub const MANIFEST_FILE: &str = "sweep.json";
-/// The manifest's format version.
-const MANIFEST_FORMAT: u32 = 1;
-
 /// The columns of `runs.csv` after the parameters' and before `wall_time_s`.
 const RUN_COLUMNS: [&str; 9] = [
     "seed",
@@ -37,79 +32,6 @@ const RUN_COLUMNS: [&str; 9] = [
     "detail",
 ];
 
-/// `sweep.json`: what a sweep directory holds.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// The format version (1).
-    pub format: u32,
-    /// The sweep.
-    pub spec: SweepSpec,
-    /// The number of points of the whole grid.
-    pub points: usize,
-    /// The slice of the grid the directory holds; `None`: all of it.
-    pub shard: Option<Shard>,
-}
-
-impl Manifest {
-    /// The manifest of a run of `spec` over `shard`.
-    pub fn new(spec: &SweepSpec, points: usize, shard: Option<Shard>) -> Manifest {
-        Manifest {
-            format: MANIFEST_FORMAT,
-            spec: spec.clone(),
-            points,
-            shard,
-        }
-    }
-}
-
-/// The results of one grid point.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PointSummary {
-    /// The grid point.
-    pub point: usize,
-    /// Its parameter values (TOML text).
-    pub values: Vec<String>,
-    /// Runs (seeds) at the point.
-    pub runs: usize,
-    /// Runs that passed.
-    pub passes: usize,
-    /// Runs that ran and failed.
-    pub fails: usize,
-    /// Runs that could not run (they count as not passing).
-    pub errors: usize,
-    /// Distinct runs: runs with the same `state_hash` ran the same simulation (the seeds of a
-    /// scene without `[perturb]` or perception noise) and count once; runs that could not run
-    /// count once per distinct reason.
-    pub distinct_runs: usize,
-    /// Distinct runs that passed.
-    pub distinct_passes: usize,
-    /// The Wilson 95% interval of the success rate, over the distinct runs (identical runs
-    /// are one sample, not independent ones).
-    pub interval: (f64, f64),
-    /// How often each failure kind happened (`error` for runs that could not run).
-    pub failure_kinds: BTreeMap<String, usize>,
-}
-
-impl PointSummary {
-    /// Passes over runs (0 when there are no runs).
-    pub fn success_rate(&self) -> f64 {
-        if self.runs == 0 {
-            0.0
-        } else {
-            self.passes as f64 / self.runs as f64
-        }
-    }
-
-    /// `slip=5 drop=1`: the failure kinds and their counts, by name.
-    pub fn failure_kinds_text(&self) -> String {
-        self.failure_kinds
-            .iter()
-            .map(|(k, n)| format!("{k}={n}"))
-            .collect::<Vec<_>>()
-            .join(" ")
-    }
-}
-
 fn opt_fixed(x: Option<f64>, decimals: usize) -> String {
     x.map(|x| format!("{x:.decimals$}")).unwrap_or_default()
 }
@@ -121,12 +43,17 @@ fn header(params: &[Param], after: &[&str]) -> Vec<String> {
     h
 }
 
-/// `runs.csv`: a header and one row per run, in the order given.
-pub fn runs_csv(params: &[Param], rows: &[RunRow]) -> String {
+/// Every column of `runs.csv` after the parameters'.
+fn run_columns() -> Vec<&'static str> {
     let mut columns: Vec<&str> = RUN_COLUMNS.to_vec();
     columns.push("wall_time_s");
-    let mut out = csv_line(&header(params, &columns));
-    for r in rows {
+    columns
+}
+
+/// `runs.csv`: a header and one row per run, in the order given.
+pub fn runs_csv(params: &[Param], rows: &[RunRow]) -> Result<String, SweepError> {
+    let head = header(params, &run_columns());
+    let body = rows.iter().map(|r| {
         let mut fields = vec![r.point.to_string()];
         fields.extend(r.values.iter().cloned());
         fields.extend([
@@ -141,136 +68,100 @@ pub fn runs_csv(params: &[Param], rows: &[RunRow]) -> String {
             r.detail.clone(),
             format!("{:.3}", r.wall_time_s),
         ]);
-        out.push_str(&csv_line(&fields));
+        fields
+    });
+    write_csv(RUNS_FILE, std::iter::once(head).chain(body))
+}
+
+/// A row of `runs.csv` without the parameters' values, read by column name.
+#[derive(Deserialize)]
+struct RunColumns {
+    point: usize,
+    seed: u64,
+    verdict: String,
+    failures: String,
+    worst_xy_error_mm: Option<f64>,
+    worst_z_error_mm: Option<f64>,
+    sim_time_s: Option<f64>,
+    steps: Option<u64>,
+    state_hash: String,
+    detail: String,
+    wall_time_s: Option<f64>,
+}
+
+/// `column: why` for a field that does not read as its column's type.
+fn field_error(e: &csv::Error, names: &csv::StringRecord) -> String {
+    match e.kind() {
+        csv::ErrorKind::Deserialize { err, .. } => {
+            let column = err
+                .field()
+                .and_then(|i| names.get(usize::try_from(i).ok()?))
+                .unwrap_or("a column");
+            format!("{column}: {}", err.kind())
+        }
+        _ => e.to_string(),
     }
-    out
 }
 
 /// Reads back a `runs.csv` written by [`runs_csv`] for `params`.
 pub fn parse_runs_csv(text: &str, params: &[Param]) -> Result<Vec<RunRow>, String> {
-    let records = parse_csv(text)?;
-    let mut columns: Vec<&str> = RUN_COLUMNS.to_vec();
-    columns.push("wall_time_s");
-    let expected = header(params, &columns);
-    let Some((head, body)) = records.split_first() else {
-        return Err("empty file".into());
+    let expected = header(params, &run_columns());
+    let mut records = reader(text).into_records();
+    let head = match records.next() {
+        None => return Err("empty file".into()),
+        Some(head) => head.map_err(|e| e.to_string())?,
     };
-    if head != &expected {
+    if !head.iter().eq(expected.iter().map(String::as_str)) {
         return Err(format!(
             "unexpected header `{}`, expected `{}`",
-            head.join(","),
+            head.iter().collect::<Vec<_>>().join(","),
             expected.join(",")
         ));
     }
     let k = params.len();
-    body.iter()
-        .enumerate()
-        .map(|(i, f)| {
-            let line = i + 2;
-            if f.len() != expected.len() {
+    // The row without the parameters' values: `point` and the fixed columns.
+    let without_values = |record: &csv::StringRecord| -> csv::StringRecord {
+        record.iter().take(1).chain(record.iter().skip(k + 1)).collect()
+    };
+    let names = without_values(&head);
+    records
+        .map(|record| {
+            let record = record.map_err(|e| e.to_string())?;
+            let line = record.position().map_or(0, |p| p.line());
+            if record.len() != expected.len() {
                 return Err(format!(
                     "line {line}: {} fields, expected {}",
-                    f.len(),
+                    record.len(),
                     expected.len()
                 ));
             }
-            let num = |s: &str, what: &str| -> Result<Option<f64>, String> {
-                if s.is_empty() {
-                    return Ok(None);
-                }
-                s.parse()
-                    .map(Some)
-                    .map_err(|_| format!("line {line}: {what} `{s}` is not a number"))
-            };
-            let int = |s: &str, what: &str| -> Result<u64, String> {
-                s.parse()
-                    .map_err(|_| format!("line {line}: {what} `{s}` is not a whole number"))
-            };
-            let outcome = Outcome::from_name(&f[k + 2])
-                .ok_or_else(|| format!("line {line}: unknown verdict `{}`", f[k + 2]))?;
+            let row: RunColumns = without_values(&record)
+                .deserialize(Some(&names))
+                .map_err(|e| format!("line {line}: {}", field_error(&e, &names)))?;
+            let outcome = Outcome::from_name(&row.verdict)
+                .ok_or_else(|| format!("line {line}: unknown verdict `{}`", row.verdict))?;
             Ok(RunRow {
-                point: usize::try_from(int(&f[0], "point")?)
-                    .map_err(|_| format!("line {line}: point out of range"))?,
-                values: f[1..=k].to_vec(),
-                seed: int(&f[k + 1], "seed")?,
+                point: row.point,
+                values: record.iter().skip(1).take(k).map(str::to_string).collect(),
+                seed: row.seed,
                 outcome,
-                failures: f[k + 3].split_whitespace().map(str::to_string).collect(),
-                worst_xy_error_mm: num(&f[k + 4], "worst_xy_error_mm")?,
-                worst_z_error_mm: num(&f[k + 5], "worst_z_error_mm")?,
-                sim_time_s: num(&f[k + 6], "sim_time_s")?,
-                steps: if f[k + 7].is_empty() {
-                    None
-                } else {
-                    Some(int(&f[k + 7], "steps")?)
-                },
-                state_hash: f[k + 8].clone(),
-                detail: f[k + 9].clone(),
-                wall_time_s: num(&f[k + 10], "wall_time_s")?.unwrap_or(0.0),
+                failures: row.failures.split_whitespace().map(str::to_string).collect(),
+                worst_xy_error_mm: row.worst_xy_error_mm,
+                worst_z_error_mm: row.worst_z_error_mm,
+                sim_time_s: row.sim_time_s,
+                steps: row.steps,
+                state_hash: row.state_hash,
+                detail: row.detail,
+                wall_time_s: row.wall_time_s.unwrap_or(0.0),
             })
-        })
-        .collect()
-}
-
-/// What makes a run the same as another: its state hash, or for a run that could not run,
-/// the reason.
-fn run_identity(row: &RunRow) -> String {
-    if row.state_hash.is_empty() {
-        format!("{}: {}", row.outcome.as_str(), row.detail)
-    } else {
-        row.state_hash.clone()
-    }
-}
-
-/// One summary per grid point that has rows, in point order.
-pub fn summarize(rows: &[RunRow]) -> Vec<PointSummary> {
-    let mut by_point: BTreeMap<usize, PointSummary> = BTreeMap::new();
-    let mut identities: BTreeMap<usize, Vec<(String, bool)>> = BTreeMap::new();
-    for r in rows {
-        identities
-            .entry(r.point)
-            .or_default()
-            .push((run_identity(r), r.outcome == Outcome::Pass));
-        let s = by_point.entry(r.point).or_insert_with(|| PointSummary {
-            point: r.point,
-            values: r.values.clone(),
-            runs: 0,
-            passes: 0,
-            fails: 0,
-            errors: 0,
-            distinct_runs: 0,
-            distinct_passes: 0,
-            interval: (0.0, 1.0),
-            failure_kinds: BTreeMap::new(),
-        });
-        s.runs += 1;
-        match r.outcome {
-            Outcome::Pass => s.passes += 1,
-            Outcome::Fail => s.fails += 1,
-            Outcome::Error => {
-                s.errors += 1;
-                *s.failure_kinds.entry("error".to_string()).or_default() += 1;
-            }
-        }
-        for kind in &r.failures {
-            *s.failure_kinds.entry(kind.clone()).or_default() += 1;
-        }
-    }
-    by_point
-        .into_values()
-        .map(|mut s| {
-            let runs = identities.get(&s.point).map_or(&[][..], Vec::as_slice);
-            (s.distinct_runs, s.distinct_passes) =
-                distinct_runs(runs.iter().map(|(id, pass)| (id.as_str(), *pass)));
-            s.interval = wilson_interval(s.distinct_passes, s.distinct_runs, WILSON_Z_95);
-            s
         })
         .collect()
 }
 
 /// `summary.csv`: a header and one row per point; `wilson_low` and `wilson_high` are over the
 /// `distinct_runs` (the last column).
-pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
-    let mut out = csv_line(&header(
+pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> Result<String, SweepError> {
+    let head = header(
         params,
         &[
             "runs",
@@ -283,8 +174,8 @@ pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
             "failures",
             "distinct_runs",
         ],
-    ));
-    for s in summaries {
+    );
+    let body = summaries.iter().map(|s| {
         let mut fields = vec![s.point.to_string()];
         fields.extend(s.values.iter().cloned());
         fields.extend([
@@ -298,9 +189,9 @@ pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> String {
             s.failure_kinds_text(),
             s.distinct_runs.to_string(),
         ]);
-        out.push_str(&csv_line(&fields));
-    }
-    out
+        fields
+    });
+    write_csv(SUMMARY_FILE, std::iter::once(head).chain(body))
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
@@ -336,8 +227,8 @@ pub fn write_outputs(
         source: std::io::Error::other(e),
     })?;
     put(MANIFEST_FILE, (json + "\n").as_bytes())?;
-    put(RUNS_FILE, runs_csv(params, rows).as_bytes())?;
-    put(SUMMARY_FILE, summary_csv(params, &summaries).as_bytes())?;
+    put(RUNS_FILE, runs_csv(params, rows)?.as_bytes())?;
+    put(SUMMARY_FILE, summary_csv(params, &summaries)?.as_bytes())?;
     let svg = plot_svg(manifest, &summaries).map_err(|why| SweepError::Plot {
         path: dir.join(PLOT_SVG_FILE),
         why,
@@ -475,6 +366,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<RunRow>), SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stats::{WILSON_Z_95, wilson_interval};
 
     fn row(point: usize, seed: u64, outcome: Outcome) -> RunRow {
         RunRow {
@@ -515,7 +407,7 @@ mod tests {
             row(0, 1, Outcome::Fail),
             row(1, 0, Outcome::Error),
         ];
-        let text = runs_csv(&params(), &rows);
+        let text = runs_csv(&params(), &rows).expect("writes");
         assert!(text.starts_with(
             "point,gripper.force_n,cubes.red.position_m,seed,verdict,failures,worst_xy_error_mm,"
         ));
@@ -524,7 +416,7 @@ mod tests {
         ));
         let back = parse_runs_csv(&text, &params()).expect("parses");
         assert_eq!(back, rows);
-        assert_eq!(runs_csv(&params(), &back), text);
+        assert_eq!(runs_csv(&params(), &back).expect("writes"), text);
         assert!(parse_runs_csv(&text, &params()[..1]).is_err());
     }
 
@@ -548,7 +440,7 @@ mod tests {
         // Every test row has the state hash 00ff: a pass and a fail of it are two runs.
         assert_eq!(s[0].interval, wilson_interval(1, 2, WILSON_Z_95));
         assert_eq!((s[0].distinct_runs, s[0].distinct_passes), (2, 1));
-        let text = summary_csv(&params(), &s);
+        let text = summary_csv(&params(), &s).expect("writes");
         assert!(
             text.contains("\n0,0,\"[1,2]\",2,1,1,0,0.5000,0.0945,0.9055,disturbed=1 slip=1,2\n"),
             "{text}"

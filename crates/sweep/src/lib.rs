@@ -23,6 +23,7 @@ mod exec;
 mod output;
 mod plot;
 mod stats;
+mod summary;
 mod threshold;
 mod values;
 
@@ -31,14 +32,14 @@ use std::path::PathBuf;
 use scene::{Problem, Scene, SceneError};
 use serde::{Deserialize, Serialize};
 
-pub use csv::{csv_field, csv_line, parse_csv};
+pub use csv::parse_csv;
 pub use exec::{Outcome, RunRow, run_one, run_plan};
 pub use output::{
-    MANIFEST_FILE, Manifest, PointSummary, RUNS_FILE, SUMMARY_FILE, merge, parse_runs_csv,
-    runs_csv, summarize, summary_csv, write_outputs,
+    RUNS_FILE, SUMMARY_FILE, merge, parse_runs_csv, runs_csv, summary_csv, write_outputs,
 };
 pub use plot::{PLOT_PNG_FILE, PLOT_SVG_FILE, plot_png, plot_svg};
 pub use stats::{WILSON_Z_95, wilson_interval};
+pub use summary::{MANIFEST_FILE, Manifest, PointSummary, summarize};
 pub use threshold::{
     Bisection, Probe, THRESHOLD_FILE, ThresholdResult, ThresholdSpec, ThresholdStatus, bisect,
     find_thresholds, threshold_json,
@@ -88,6 +89,14 @@ pub enum SweepError {
         path: PathBuf,
         /// What the operating system said.
         source: std::io::Error,
+    },
+    /// A CSV file's text could not be made.
+    #[error("{file}: {why}")]
+    Csv {
+        /// The file (`runs.csv`, `summary.csv`).
+        file: &'static str,
+        /// What the CSV writer said.
+        why: String,
     },
     /// Shard outputs that cannot be merged (different sweeps, missing or repeated shards).
     #[error("merge: {0}")]
@@ -392,7 +401,7 @@ mod tests {
     use super::*;
 
     fn default_scene() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml")
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml")
     }
 
     fn spec(params: &[&str]) -> SweepSpec {

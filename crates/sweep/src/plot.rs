@@ -10,10 +10,11 @@
 //!
 //! Text: the SVG's labels are `<text>` elements laid out with a fixed estimate of the glyph
 //! width, so the SVG is the same on every machine whatever fonts it has. The PNG's text is
-//! rasterised with a TrueType font found at run time (`$UR5CELL_FONT`, else DejaVu Sans,
-//! Liberation Sans, FreeSans or Noto Sans in the usual places, else any `.ttf` under
-//! `/usr/share/fonts`); with none, the PNG is drawn without text and a warning says so. A set
-//! `UR5CELL_FONT` that cannot be used is an error, not a fallback.
+//! rasterised with the TrueType font `viz::chart::register_font` finds at run time
+//! (`$UR5CELL_FONT`, else the usual places, else any `.ttf` under `/usr/share/fonts`); with
+//! none, the PNG is drawn without text and a warning says so. A set `UR5CELL_FONT` that
+//! cannot be used is an error, not a fallback. The PNG encoding and the colours are
+//! `viz::chart`'s too.
 
 use std::ops::Range;
 
@@ -24,7 +25,9 @@ use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
 };
 
-use super::output::{Manifest, PointSummary};
+use viz::chart::{FONT, encode_png, palette};
+
+use crate::summary::{Manifest, PointSummary};
 
 /// The SVG plot's file name.
 pub const PLOT_SVG_FILE: &str = "success.svg";
@@ -54,16 +57,15 @@ const X_LABEL_AREA_PX: i32 = 50;
 /// Values spanning at least this factor (all positive) get a log axis.
 const LOG_AXIS_RATIO: f64 = 20.0;
 /// The font family every label uses.
-const FAMILY: &str = crate::plots::FONT;
-/// Line colours, in group order (then repeated).
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
+const FAMILY: &str = FONT;
+/// The [`viz::chart::PALETTE`] colours of the series, in group order (then repeated): red
+/// second, so that two series are blue and red.
+const SERIES_COLOURS: [usize; 6] = [0, 3, 2, 1, 4, 5];
+
+/// The colour of series `i`.
+fn series_colour(i: usize) -> RGBColor {
+    palette(SERIES_COLOURS[i % SERIES_COLOURS.len()])
+}
 
 /// Draws the SVG plot.
 pub fn plot_svg(manifest: &Manifest, summaries: &[PointSummary]) -> Result<String, String> {
@@ -86,9 +88,9 @@ pub fn plot_png(
     summaries: &[PointSummary],
 ) -> Result<(Vec<u8>, Vec<String>), String> {
     let mut warnings = Vec::new();
-    let text = match crate::plots::register_font() {
+    let text = match viz::chart::register_font() {
         Ok(_) => Text::Font,
-        Err(crate::plots::PlotError::NoFont) => {
+        Err(viz::PlotError::NoFont) => {
             warnings.push(format!(
                 "no TrueType font for {PLOT_PNG_FILE}'s text, drawn without it: set UR5CELL_FONT=FILE.ttf \
                  or install one (Debian: fonts-dejavu-core)"
@@ -117,16 +119,7 @@ fn png_with(
         draw(&root, manifest, summaries)?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let mut png_bytes = Vec::new();
-    {
-        let mut encoder = png::Encoder::new(&mut png_bytes, w, h);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(&rgb).map_err(|e| e.to_string())?;
-        writer.finish().map_err(|e| e.to_string())?;
-    }
-    Ok(png_bytes)
+    encode_png(&rgb, (w, h)).map_err(|e| e.to_string())
 }
 
 /// How a [`TextBackend`] handles text.
@@ -685,7 +678,7 @@ fn draw<DB: DrawingBackend>(
     }
 
     for (i, Series { points, .. }) in data.series.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
+        let colour = series_colour(i);
         let band: Vec<(f64, f64)> = points
             .iter()
             .map(|p| (p.0, p.3))
@@ -716,7 +709,7 @@ fn draw<DB: DrawingBackend>(
         let (xs, ys) = chart.plotting_area().get_pixel_range();
         let x0 = xs.end + 15;
         for (i, Series { label, .. }) in data.series.iter().enumerate() {
-            let colour = COLOURS[i % COLOURS.len()];
+            let colour = series_colour(i);
             let y = ys.start + 10 + 22 * i as i32;
             root.draw(&Rectangle::new(
                 [(x0, y - 5), (x0 + 20, y + 5)],
@@ -733,8 +726,7 @@ fn draw<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::{Outcome, RunRow};
-    use crate::sweep::{Param, SweepSpec, summarize};
+    use crate::{Outcome, Param, RunRow, SweepSpec, summarize};
 
     fn manifest(params: &[&str]) -> Manifest {
         let spec = SweepSpec {

@@ -530,7 +530,9 @@ pub fn order_scene(options: &Options, bystanders: usize) -> Result<Scene, Qualit
     Ok(scene)
 }
 
-/// The repository root this binary was built in (for `scenes/`).
+/// The repository root this crate was built in (for `scenes/`): two folders above
+/// `crates/quality`.
 pub fn default_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest.ancestors().nth(2).unwrap_or(manifest).to_path_buf()
 }
