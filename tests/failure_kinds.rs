@@ -11,9 +11,9 @@
 
 use std::path::Path;
 
+use cellrun::{RunReport, run_scene};
 use runner::FailureKind;
 use scene::Scene;
-use cellrun::{RunReport, run_scene};
 
 fn scene(file: &str, sets: &[&str]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

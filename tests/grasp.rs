@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
+use cellrun::{RunReport, run_scene};
 use runner::{FailureKind, Verdict};
 use scene::Scene;
-use cellrun::{RunReport, run_scene};
 
 fn scene(sets: &[String]) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");

@@ -8,9 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use cellrun::{RunError, run_scene};
 use runner::Verdict;
 use scene::Scene;
-use cellrun::{RunError, run_scene};
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

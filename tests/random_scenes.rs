@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
+use cellrun::run_scene;
 use runner::{FailureKind, Verdict};
 use scene::Scene;
-use cellrun::run_scene;
 
 /// Generated scenes the suite runs (the CI budget allows about this many; `quality` and
 /// `sweep --random-scenes` run hundreds).

@@ -8,11 +8,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
+use cellrun::{RunReport, run_scene, run_scene_observed};
 use clap::Parser;
 use runner::Verdict;
-use viz::record::{DEFAULT_RATE_HZ, Recorder};
-use cellrun::{RunReport, run_scene, run_scene_observed};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging};
+use viz::record::{DEFAULT_RATE_HZ, Recorder};
 
 /// The most runs `--bench` takes (a bound clap can print).
 const MAX_BENCH_RUNS: u64 = 100_000;

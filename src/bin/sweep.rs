@@ -155,8 +155,7 @@ fn main() {
     }
     // Every sweep draws success.png: a UR5CELL_FONT that cannot be used stops it before
     // anything runs (no font at all only drops the PNG's text, with a warning).
-    if let Err(e @ viz::PlotError::FontVariable { .. }) = viz::chart::register_font()
-    {
+    if let Err(e @ viz::PlotError::FontVariable { .. }) = viz::chart::register_font() {
         exit_could_not_run(e);
     }
     let code = match &cli.command {

@@ -31,9 +31,9 @@ const CHECK_POSES_RAD: [[f64; 6]; 4] = [
 
 /// The controller's model of the arm in `cell`: the DH parameters of `robot.model` with the
 /// cell's tool (the gripper TCP in the flange frame), checked against the robot URDF's own
-/// forward kinematics (`base_link` to `robot.flange_link`) at the home pose and at
-/// [`CHECK_POSES_RAD`]. A disagreement above [`MODEL_MISMATCH_M`] is an error naming both,
-/// and the known model the URDF does match, if any.
+/// forward kinematics (`base_link` to `robot.flange_link`) at the home pose and at four
+/// poses spread over every joint's range. A disagreement above [`MODEL_MISMATCH_M`] is an
+/// error naming both, and the known model the URDF does match, if any.
 pub fn controller_model(scene: &Scene, cell: &Cell) -> Result<UrModel, RunError> {
     let chain = sim::urdf_chain::UrdfChain::from_file(
         &scene.robot.urdf,

@@ -534,5 +534,9 @@ pub fn order_scene(options: &Options, bystanders: usize) -> Result<Scene, Qualit
 /// `crates/quality`.
 pub fn default_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest.ancestors().nth(2).unwrap_or(manifest).to_path_buf()
+    manifest
+        .ancestors()
+        .nth(2)
+        .unwrap_or(manifest)
+        .to_path_buf()
 }

@@ -74,7 +74,10 @@ mod tests {
         );
         // Surrounding space is not quoted (RFC 4180 keeps it), and reads back as it was.
         assert_eq!(line(&[" padded "]), " padded \n");
-        assert_eq!(parse_csv(&line(&[" padded "])), Ok(vec![vec![" padded ".to_string()]]));
+        assert_eq!(
+            parse_csv(&line(&[" padded "])),
+            Ok(vec![vec![" padded ".to_string()]])
+        );
     }
 
     #[test]

@@ -121,7 +121,11 @@ pub fn parse_runs_csv(text: &str, params: &[Param]) -> Result<Vec<RunRow>, Strin
     let k = params.len();
     // The row without the parameters' values: `point` and the fixed columns.
     let without_values = |record: &csv::StringRecord| -> csv::StringRecord {
-        record.iter().take(1).chain(record.iter().skip(k + 1)).collect()
+        record
+            .iter()
+            .take(1)
+            .chain(record.iter().skip(k + 1))
+            .collect()
     };
     let names = without_values(&head);
     records
@@ -145,7 +149,11 @@ pub fn parse_runs_csv(text: &str, params: &[Param]) -> Result<Vec<RunRow>, Strin
                 values: record.iter().skip(1).take(k).map(str::to_string).collect(),
                 seed: row.seed,
                 outcome,
-                failures: row.failures.split_whitespace().map(str::to_string).collect(),
+                failures: row
+                    .failures
+                    .split_whitespace()
+                    .map(str::to_string)
+                    .collect(),
                 worst_xy_error_mm: row.worst_xy_error_mm,
                 worst_z_error_mm: row.worst_z_error_mm,
                 sim_time_s: row.sim_time_s,
@@ -470,7 +478,7 @@ mod tests {
         assert_eq!(summarize(&errors)[0].distinct_runs, 1);
         errors[1].detail = "another reason".into();
         assert_eq!(summarize(&errors)[0].distinct_runs, 2);
-        let text = summary_csv(&params(), &summarize(&rows[..1]));
+        let text = summary_csv(&params(), &summarize(&rows[..1])).expect("writes");
         assert!(
             text.lines()
                 .next()

@@ -54,4 +54,3 @@ pub enum PlotError {
         message: String,
     },
 }
-
