@@ -112,7 +112,7 @@ fn the_same_scene_and_seed_give_the_same_report_in_and_across_processes() {
         .collect();
     let scene = scene::Scene::load(&scene_path, &sets).expect("scene loads");
     let in_process = || {
-        let report = ur5cell::run::run_scene(&scene, 7).expect("the scene runs");
+        let report = cellrun::run_scene(&scene, 7).expect("the scene runs");
         serde_json::to_string_pretty(&report).expect("serialise") + "\n"
     };
     let (c, d) = (in_process(), in_process());
@@ -152,7 +152,7 @@ fn sweep_runs(scene: &Path, jobs: u32, dir: &Path) -> String {
 
 /// `runs.csv` as (seed, state_hash) per run, and the records without their wall time.
 fn hashes_and_rows(csv: &str) -> (Vec<(String, String)>, Vec<Vec<String>>) {
-    let records = ur5cell::sweep::parse_csv(csv).expect("runs.csv parses");
+    let records = sweep::parse_csv(csv).expect("runs.csv parses");
     let (header, runs) = records.split_first().expect("a header");
     let column = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (seed, hash, wall) = (column("seed"), column("state_hash"), column("wall_time_s"));

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use ur5cell::sweep::{
+use sweep::{
     Manifest, Outcome, Param, PointSummary, RunRow, Shard, SweepError, SweepSpec, THRESHOLD_FILE,
     ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, run_plan,
     summarize, threshold_json, write_outputs,
@@ -155,8 +155,7 @@ fn main() {
     }
     // Every sweep draws success.png: a UR5CELL_FONT that cannot be used stops it before
     // anything runs (no font at all only drops the PNG's text, with a warning).
-    if let Err(e @ ur5cell::plots::PlotError::FontVariable { .. }) = ur5cell::plots::register_font()
-    {
+    if let Err(e @ viz::PlotError::FontVariable { .. }) = viz::chart::register_font() {
         exit_could_not_run(e);
     }
     let code = match &cli.command {
@@ -256,7 +255,7 @@ fn progress(len: usize, quiet: bool) -> ProgressBar {
     bar
 }
 
-fn run_grid(args: &RunArgs, plan: &ur5cell::sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
+fn run_grid(args: &RunArgs, plan: &sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
     let bar = progress(plan.runs(), args.quiet);
     let passes = AtomicUsize::new(0);
     let wall = Instant::now();
@@ -375,7 +374,7 @@ fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
 
 fn search(
     args: &RunArgs,
-    plan: &ur5cell::sweep::Plan,
+    plan: &sweep::Plan,
     spec: &ThresholdSpec,
     jobs: usize,
 ) -> Result<i32, SweepError> {

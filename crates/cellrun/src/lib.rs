@@ -1,6 +1,11 @@
-//! Running a whole scene: every mission in order, each on a freshly built cell (the reset
-//! between sequences), with the report the `mission` binary writes. Shared by `mission`,
-//! `sweep` and anything else that runs scenes, so they all judge runs the same way.
+//! Running a whole scene on the simulated cell: every mission in order, each on a freshly
+//! built [`sim::Cell`] (the reset between sequences), driven by the `runner`, with the report
+//! the `mission` binary writes ([`RunReport`], `docs/report.md`). The binaries, the sweep, the
+//! quality suite and the recorder share it, so they all judge runs the same way.
+//!
+//! It also owns the controller's model of the arm ([`controller_model`]: the DH parameters
+//! checked against the URDF that is simulated) and the [`Observer`] through which a recorder
+//! watches every step and phase. It returns data and prints nothing.
 
 use std::time::Instant;
 
@@ -26,9 +31,9 @@ const CHECK_POSES_RAD: [[f64; 6]; 4] = [
 
 /// The controller's model of the arm in `cell`: the DH parameters of `robot.model` with the
 /// cell's tool (the gripper TCP in the flange frame), checked against the robot URDF's own
-/// forward kinematics (`base_link` to `robot.flange_link`) at the home pose and at
-/// [`CHECK_POSES_RAD`]. A disagreement above [`MODEL_MISMATCH_M`] is an error naming both,
-/// and the known model the URDF does match, if any.
+/// forward kinematics (`base_link` to `robot.flange_link`) at the home pose and at four
+/// poses spread over every joint's range. A disagreement above [`MODEL_MISMATCH_M`] is an
+/// error naming both, and the known model the URDF does match, if any.
 pub fn controller_model(scene: &Scene, cell: &Cell) -> Result<UrModel, RunError> {
     let chain = sim::urdf_chain::UrdfChain::from_file(
         &scene.robot.urdf,
