@@ -176,249 +176,284 @@ impl Plot {
         area: &DrawingArea<DB, Shift>,
     ) -> Result<(), String> {
         area.fill(&WHITE).map_err(err)?;
-        let frames = &recording.frames;
-        let header = recording.header.as_ref();
         match self {
-            Plot::Joints => {
-                let names: Vec<String> = header
-                    .map(|h| h.arm_joints.clone())
-                    .unwrap_or_else(|| (1..=6).map(|i| format!("joint {i}")).collect());
-                let (title, body) = area.split_vertically(40);
-                title
-                    .titled("Arm joints: commanded (dashed) and measured", (FONT, 24))
-                    .map_err(err)?;
-                let panels = body.split_evenly((4, 2));
-                for (j, panel) in panels.iter().enumerate().take(6) {
-                    let y = range(frames.iter().flat_map(|f| [f.q_rad[j], f.q_target_rad[j]]));
-                    let name = names.get(j).map(String::as_str).unwrap_or("joint");
-                    let mut chart = time_chart(panel, name, "q [rad]", frames, y, marks)?;
-                    let color = PALETTE[j];
-                    chart
-                        .draw_series(LineSeries::new(
-                            frames.iter().map(|f| (f.t_s, f.q_rad[j])),
-                            color.stroke_width(2),
-                        ))
-                        .map_err(err)?;
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            frames.iter().map(|f| (f.t_s, f.q_target_rad[j])),
-                            6,
-                            4,
-                            BLACK.stroke_width(1),
-                        ))
-                        .map_err(err)?;
-                }
-                let y = range(
-                    frames
-                        .iter()
-                        .flat_map(|f| (0..6).map(|j| (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
-                );
-                let mut chart = time_chart(
-                    &panels[6],
-                    "tracking error q_target - q",
-                    "[mrad]",
-                    frames,
-                    y,
-                    marks,
-                )?;
-                for (j, color) in PALETTE.iter().enumerate() {
-                    chart
-                        .draw_series(LineSeries::new(
-                            frames
-                                .iter()
-                                .map(|f| (f.t_s, (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
-                            color.stroke_width(1),
-                        ))
-                        .map_err(err)?;
-                }
-                legend_panel(&panels[7], &names)?;
-            }
-            Plot::TcpPath => {
-                let (title, body) = area.split_vertically(40);
-                title
-                    .titled("TCP path (one colour per mission)", (FONT, 24))
-                    .map_err(err)?;
-                let (top, side) = body.split_horizontally(600);
-                let (xr, yr) = square_ranges(recording, 0, 1);
-                // The front view zooms on the heights the TCP visits (unequal scales).
-                let zr = range(
-                    frames
-                        .iter()
-                        .map(|f| f.tcp[2])
-                        .chain(table_boxes(recording).iter().map(|(c, h)| c[2] + h[2])),
-                );
-                for (panel, (a, b), ranges, caption, y_desc) in [
-                    (&top, (0, 1), (xr.clone(), yr), "top view", "y [m]"),
-                    (&side, (0, 2), (xr, zr), "front view (z magnified)", "z [m]"),
-                ] {
-                    let mut chart = ChartBuilder::on(panel)
-                        .caption(caption, (FONT, 18))
-                        .margin(10)
-                        .x_label_area_size(40)
-                        .y_label_area_size(60)
-                        .build_cartesian_2d(ranges.0, ranges.1.clone())
-                        .map_err(err)?;
-                    chart
-                        .configure_mesh()
-                        .x_desc("x [m]")
-                        .y_desc(y_desc)
-                        .label_style((FONT, 13))
-                        .light_line_style(WHITE)
-                        .draw()
-                        .map_err(err)?;
-                    draw_tables(&mut chart, recording, (a, b), ranges.1.start)?;
-                    // One line per phase: plotters fills a wide line as one polygon, and a
-                    // path that comes back over itself (down, then up) would cancel out.
-                    let mut labelled = Vec::new();
-                    let key = |f: &Frame| (f.mission, f.task, f.phase.clone());
-                    let mut start = 0;
-                    while start < frames.len() {
-                        let mut end = start + 1;
-                        while end < frames.len() && key(&frames[end]) == key(&frames[start]) {
-                            end += 1;
-                        }
-                        let first = &frames[start];
-                        // Joined to the previous phase's last point, within a mission.
-                        let from = match start.checked_sub(1) {
-                            Some(prev) if frames[prev].mission == first.mission => prev,
-                            _ => start,
-                        };
-                        let points = frames[from..end].iter().map(|f| (f.tcp[a], f.tcp[b]));
-                        start = end;
-                        let m = first.mission;
-                        let color = palette(m);
-                        let series = chart
-                            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-                            .map_err(err)?;
-                        if !labelled.contains(&m) {
-                            labelled.push(m);
-                            let name = header
-                                .and_then(|h| h.missions.get(m))
-                                .map(|m| m.name.clone())
-                                .unwrap_or_default();
-                            series.label(name).legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                            });
-                        }
-                    }
-                    draw_legend(&mut chart)?;
-                }
-            }
-            Plot::Gripper => {
-                let (title, body) = area.split_vertically(40);
-                title
-                    .titled("Gripper: pad width and grip force", (FONT, 24))
-                    .map_err(err)?;
-                let panels = body.split_evenly((2, 1));
-                let y = range(frames.iter().map(|f| f.gripper_width_m * 1e3));
-                let mut chart = time_chart(
-                    &panels[0],
-                    "width between the pads",
-                    "[mm]",
-                    frames,
-                    y,
-                    marks,
-                )?;
-                chart
-                    .draw_series(LineSeries::new(
-                        frames.iter().map(|f| (f.t_s, f.gripper_width_m * 1e3)),
-                        PALETTE[0].stroke_width(2),
-                    ))
-                    .map_err(err)?;
-                let pads = frames
+            Plot::Joints => draw_joints(recording, marks, area),
+            Plot::TcpPath => draw_tcp_path(recording, marks, area),
+            Plot::Gripper => draw_gripper(recording, marks, area),
+            Plot::CubeHeights => draw_cube_heights(recording, marks, area),
+            Plot::Slip => draw_slip(recording, marks, area),
+        }
+    }
+}
+
+/// The arm's joints: commanded (dashed) over measured, one panel each, and the tracking error.
+fn draw_joints<DB: DrawingBackend>(
+    recording: &Recording,
+    marks: &Marks,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let frames = &recording.frames;
+    let header = recording.header.as_ref();
+    let names: Vec<String> = header
+        .map(|h| h.arm_joints.clone())
+        .unwrap_or_else(|| (1..=6).map(|i| format!("joint {i}")).collect());
+    let (title, body) = area.split_vertically(40);
+    title
+        .titled("Arm joints: commanded (dashed) and measured", (FONT, 24))
+        .map_err(err)?;
+    let panels = body.split_evenly((4, 2));
+    for (j, panel) in panels.iter().enumerate().take(6) {
+        let y = range(frames.iter().flat_map(|f| [f.q_rad[j], f.q_target_rad[j]]));
+        let name = names.get(j).map(String::as_str).unwrap_or("joint");
+        let mut chart = time_chart(panel, name, "q [rad]", frames, y, marks)?;
+        let color = PALETTE[j];
+        chart
+            .draw_series(LineSeries::new(
+                frames.iter().map(|f| (f.t_s, f.q_rad[j])),
+                color.stroke_width(2),
+            ))
+            .map_err(err)?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                frames.iter().map(|f| (f.t_s, f.q_target_rad[j])),
+                6,
+                4,
+                BLACK.stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    let y = range(
+        frames
+            .iter()
+            .flat_map(|f| (0..6).map(|j| (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
+    );
+    let mut chart = time_chart(
+        &panels[6],
+        "tracking error q_target - q",
+        "[mrad]",
+        frames,
+        y,
+        marks,
+    )?;
+    for (j, color) in PALETTE.iter().enumerate() {
+        chart
+            .draw_series(LineSeries::new(
+                frames
                     .iter()
-                    .map(|f| f.pad_forces_n.len())
-                    .max()
-                    .unwrap_or(0);
-                let commanded = header.map(|h| h.grip_force_n);
-                let y = range(
-                    frames
-                        .iter()
-                        .flat_map(|f| f.pad_forces_n.iter().copied())
-                        .chain([0.0])
-                        .chain(commanded),
-                );
-                let mut chart = time_chart(
-                    &panels[1],
-                    "normal force of each pad on the cubes",
-                    "[N]",
-                    frames,
-                    y,
-                    marks,
-                )?;
-                for p in 0..pads {
-                    let color = palette(p + 1);
-                    chart
-                        .draw_series(LineSeries::new(
-                            frames
-                                .iter()
-                                .map(|f| (f.t_s, f.pad_forces_n.get(p).copied().unwrap_or(0.0))),
-                            color.stroke_width(1),
-                        ))
-                        .map_err(err)?
-                        .label(pad_label(header, p))
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                        });
-                }
-                if let Some(force) = commanded {
-                    let t_end = frames.last().map_or(1.0, |f| f.t_s);
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            [(0.0, force), (t_end, force)],
-                            6,
-                            4,
-                            BLACK.stroke_width(1),
-                        ))
-                        .map_err(err)?
-                        .label(format!("commanded grip force ({force} N)"))
-                        .legend(|(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(1))
-                        });
-                }
-                draw_legend(&mut chart)?;
+                    .map(|f| (f.t_s, (f.q_target_rad[j] - f.q_rad[j]) * 1e3)),
+                color.stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    legend_panel(&panels[7], &names)?;
+    Ok(())
+}
+
+/// The TCP's path in a top and a front view, one colour per mission, over the tables.
+fn draw_tcp_path<DB: DrawingBackend>(
+    recording: &Recording,
+    _marks: &Marks,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let frames = &recording.frames;
+    let header = recording.header.as_ref();
+    let (title, body) = area.split_vertically(40);
+    title
+        .titled("TCP path (one colour per mission)", (FONT, 24))
+        .map_err(err)?;
+    let (top, side) = body.split_horizontally(600);
+    let (xr, yr) = square_ranges(recording, 0, 1);
+    // The front view zooms on the heights the TCP visits (unequal scales).
+    let zr = range(
+        frames
+            .iter()
+            .map(|f| f.tcp[2])
+            .chain(table_boxes(recording).iter().map(|(c, h)| c[2] + h[2])),
+    );
+    for (panel, (a, b), ranges, caption, y_desc) in [
+        (&top, (0, 1), (xr.clone(), yr), "top view", "y [m]"),
+        (&side, (0, 2), (xr, zr), "front view (z magnified)", "z [m]"),
+    ] {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(caption, (FONT, 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(ranges.0, ranges.1.clone())
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc(y_desc)
+            .label_style((FONT, 13))
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(err)?;
+        draw_tables(&mut chart, recording, (a, b), ranges.1.start)?;
+        // One line per phase: plotters fills a wide line as one polygon, and a
+        // path that comes back over itself (down, then up) would cancel out.
+        let mut labelled = Vec::new();
+        let key = |f: &Frame| (f.mission, f.task, f.phase.clone());
+        let mut start = 0;
+        while start < frames.len() {
+            let mut end = start + 1;
+            while end < frames.len() && key(&frames[end]) == key(&frames[start]) {
+                end += 1;
             }
-            Plot::Slip => draw_slip(recording, marks, area)?,
-            Plot::CubeHeights => {
-                let (title, body) = area.split_vertically(40);
-                title
-                    .titled("Cube heights (centre z)", (FONT, 24))
-                    .map_err(err)?;
-                let cubes = header.map(|h| h.cubes.clone()).unwrap_or_default();
-                let z = |f: &Frame, body: usize| f.poses.get(body).copied().flatten().map(|p| p[2]);
-                let y = range(
-                    cubes
-                        .iter()
-                        .flat_map(|c| frames.iter().filter_map(move |f| z(f, c.body))),
-                );
-                let mut chart = time_chart(&body, "", "z [m]", frames, y, marks)?;
-                for cube in &cubes {
-                    let color = rgb(cube.color_rgb);
-                    chart
-                        .draw_series(LineSeries::new(
-                            frames
-                                .iter()
-                                .filter_map(|f| Some((f.t_s, z(f, cube.body)?))),
-                            color.stroke_width(2),
-                        ))
-                        .map_err(err)?
-                        .label(cube.name.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(3))
-                        });
-                }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperLeft)
-                    .label_font((FONT, 14))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK.mix(0.3))
-                    .draw()
-                    .map_err(err)?;
+            let first = &frames[start];
+            // Joined to the previous phase's last point, within a mission.
+            let from = match start.checked_sub(1) {
+                Some(prev) if frames[prev].mission == first.mission => prev,
+                _ => start,
+            };
+            let points = frames[from..end].iter().map(|f| (f.tcp[a], f.tcp[b]));
+            start = end;
+            let m = first.mission;
+            let color = palette(m);
+            let series = chart
+                .draw_series(LineSeries::new(points, color.stroke_width(2)))
+                .map_err(err)?;
+            if !labelled.contains(&m) {
+                labelled.push(m);
+                let name = header
+                    .and_then(|h| h.missions.get(m))
+                    .map(|m| m.name.clone())
+                    .unwrap_or_default();
+                series.label(name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                });
             }
         }
-        Ok(())
+        draw_legend(&mut chart)?;
     }
+    Ok(())
+}
+
+/// The pad width, and each pad's normal force against the commanded grip.
+fn draw_gripper<DB: DrawingBackend>(
+    recording: &Recording,
+    marks: &Marks,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let frames = &recording.frames;
+    let header = recording.header.as_ref();
+    let (title, body) = area.split_vertically(40);
+    title
+        .titled("Gripper: pad width and grip force", (FONT, 24))
+        .map_err(err)?;
+    let panels = body.split_evenly((2, 1));
+    let y = range(frames.iter().map(|f| f.gripper_width_m * 1e3));
+    let mut chart = time_chart(
+        &panels[0],
+        "width between the pads",
+        "[mm]",
+        frames,
+        y,
+        marks,
+    )?;
+    chart
+        .draw_series(LineSeries::new(
+            frames.iter().map(|f| (f.t_s, f.gripper_width_m * 1e3)),
+            PALETTE[0].stroke_width(2),
+        ))
+        .map_err(err)?;
+    let pads = frames
+        .iter()
+        .map(|f| f.pad_forces_n.len())
+        .max()
+        .unwrap_or(0);
+    let commanded = header.map(|h| h.grip_force_n);
+    let y = range(
+        frames
+            .iter()
+            .flat_map(|f| f.pad_forces_n.iter().copied())
+            .chain([0.0])
+            .chain(commanded),
+    );
+    let mut chart = time_chart(
+        &panels[1],
+        "normal force of each pad on the cubes",
+        "[N]",
+        frames,
+        y,
+        marks,
+    )?;
+    for p in 0..pads {
+        let color = palette(p + 1);
+        chart
+            .draw_series(LineSeries::new(
+                frames
+                    .iter()
+                    .map(|f| (f.t_s, f.pad_forces_n.get(p).copied().unwrap_or(0.0))),
+                color.stroke_width(1),
+            ))
+            .map_err(err)?
+            .label(pad_label(header, p))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+    }
+    if let Some(force) = commanded {
+        let t_end = frames.last().map_or(1.0, |f| f.t_s);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, force), (t_end, force)],
+                6,
+                4,
+                BLACK.stroke_width(1),
+            ))
+            .map_err(err)?
+            .label(format!("commanded grip force ({force} N)"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(1)));
+    }
+    draw_legend(&mut chart)?;
+    Ok(())
+}
+
+/// Every cube's centre height over time.
+fn draw_cube_heights<DB: DrawingBackend>(
+    recording: &Recording,
+    marks: &Marks,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
+    let frames = &recording.frames;
+    let header = recording.header.as_ref();
+    let (title, body) = area.split_vertically(40);
+    title
+        .titled("Cube heights (centre z)", (FONT, 24))
+        .map_err(err)?;
+    let cubes = header.map(|h| h.cubes.clone()).unwrap_or_default();
+    let z = |f: &Frame, body: usize| f.poses.get(body).copied().flatten().map(|p| p[2]);
+    let y = range(
+        cubes
+            .iter()
+            .flat_map(|c| frames.iter().filter_map(move |f| z(f, c.body))),
+    );
+    let mut chart = time_chart(&body, "", "z [m]", frames, y, marks)?;
+    for cube in &cubes {
+        let color = rgb(cube.color_rgb);
+        chart
+            .draw_series(LineSeries::new(
+                frames
+                    .iter()
+                    .filter_map(|f| Some((f.t_s, z(f, cube.body)?))),
+                color.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(cube.name.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(3))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(err)?;
+    Ok(())
 }
 
 /// `left pad (rg2_left_finger)` for pad `p`: the finger's link name from the header.
