@@ -21,7 +21,7 @@ pub mod urdf_chain;
 
 use std::path::PathBuf;
 
-pub use cell::{ARM_DOF, BASE_LINK, BuildOrder, Cell, ServoGains, TOOL0_LINK};
+pub use cell::{ARM_DOF, BASE_LINK, BuildOrder, Cell, TOOL0_LINK};
 pub use control::GripperCommand;
 pub use description::Description;
 
