@@ -79,7 +79,9 @@ impl Cell {
 
     /// Arm joint velocities, rad/s.
     pub fn arm_qd(&self) -> [f64; ARM_DOF] {
-        self.arm.joints.map(|j| j.rate(&self.world.multibody_joints))
+        self.arm
+            .joints
+            .map(|j| j.rate(&self.world.multibody_joints))
     }
 
     /// The arm joints' URDF names, in chain order.

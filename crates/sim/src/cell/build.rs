@@ -116,9 +116,11 @@ fn insert_fixtures(
     scene: &Scene,
     body_names: &mut HashMap<RigidBodyHandle, String>,
 ) -> Vec<Fixture> {
-    let floor = world.insert_body(
-        RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -FLOOR_HALF_THICKNESS_M)),
-    );
+    let floor = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
+        0.0,
+        0.0,
+        -FLOOR_HALF_THICKNESS_M,
+    )));
     let floor_collider = world.insert_collider(
         ColliderBuilder::cuboid(FLOOR_HALF_SIDE_M, FLOOR_HALF_SIDE_M, FLOOR_HALF_THICKNESS_M)
             .friction(ROBOT_FRICTION as f32)
@@ -209,7 +211,10 @@ fn gripper_parts(
 ) -> Result<GripperParts, SimError> {
     let driver = robot.joint(&urdfs.driver_joint.name)?;
     let followers = gripper::followers(robot, &urdfs.gripper_joints)?;
-    let driver_range = [urdfs.driver_joint.limit.lower, urdfs.driver_joint.limit.upper];
+    let driver_range = [
+        urdfs.driver_joint.limit.lower,
+        urdfs.driver_joint.limit.upper,
+    ];
     let link_motions = width::gripper_link_motions(urdfs, &robot.root_from_links);
     robot.hull_gripper_meshes(world, &urdfs.moving_links, warnings);
     let with_colliders = robot.moving_with_colliders(&urdfs.moving_links);

@@ -138,8 +138,10 @@ fn driver_joint(gripper_joints: &[Joint], path: &Path) -> Result<Joint, SimError
                 "has no driven finger joint (every movable joint has <mimic>)",
             )
         })?;
-    if !matches!(driver.joint_type, JointType::Prismatic | JointType::Revolute)
-        || driver.limit.lower >= driver.limit.upper
+    if !matches!(
+        driver.joint_type,
+        JointType::Prismatic | JointType::Revolute
+    ) || driver.limit.lower >= driver.limit.upper
     {
         return Err(urdf_err(
             path,
@@ -429,8 +431,8 @@ impl LoadedRobot {
         let mut tcp = self.frame(&gripper.tcp_link)?;
         // DH base = base_link rotated by pi about z (ROS-Industrial convention).
         let world_from_base = self.world_from_base_link * kinematics::base_link_from_base();
-        let mut tool0_from_tcp = self.root_from_links[TOOL0_LINK].inverse()
-            * self.root_from_links[&gripper.tcp_link];
+        let mut tool0_from_tcp =
+            self.root_from_links[TOOL0_LINK].inverse() * self.root_from_links[&gripper.tcp_link];
         // The TCP's offset from its link (the vendor RG2 has no TCP link).
         let offset = Vector3::from(gripper.tcp_offset_m);
         if offset != Vector3::zeros() {
@@ -497,7 +499,11 @@ impl LoadedRobot {
     }
 
     /// Sorts the robot's colliders into pads and the rest, marking the pads' material.
-    pub fn sort_colliders(&self, world: &mut PhysicsWorld, pad_links: &[String]) -> SortedColliders {
+    pub fn sort_colliders(
+        &self,
+        world: &mut PhysicsWorld,
+        pad_links: &[String],
+    ) -> SortedColliders {
         let mut sorted = SortedColliders {
             robot: Vec::new(),
             pads: Vec::new(),
