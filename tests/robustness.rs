@@ -62,7 +62,8 @@ fn the_default_mission_passes_from_perturbed_starts() {
         }
         // The start really was perturbed, within the bounds.
         let resolved = report["scene"].as_str().expect("the resolved scene");
-        let start = Scene::from_toml_str(resolved, &dir.join("resolved.toml"), &[])
+        // Its paths are relative to the scene file's folder (scenes/).
+        let start = Scene::from_toml_str(resolved, &repo().join("scenes/resolved.toml"), &[])
             .expect("the resolved scene loads");
         for (name, cube) in &start.cubes {
             let home = &nominal.cubes[name];
