@@ -1,6 +1,6 @@
 //! Robustness (issue 8): with the cubes' start poses perturbed by ±2 cm and ±15 deg, the
 //! default mission passes. Five seeds here (the suite must stay fast); the README's
-//! "Reliability" section gives the 100-seed check with the release binary and its count.
+//! "Your own scenes" section gives the sweep that runs more.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
