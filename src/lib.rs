@@ -23,7 +23,7 @@ use std::ffi::OsStr;
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
-use scene::{Scene, SceneError};
+use scene::{Scene, SceneError, ValidScene};
 
 /// The version every binary prints for `--version`: the package's version and the git commit
 /// it was built from, `0.1.0 (934c0e2)`; `-dirty` after the hash when the work tree had
@@ -125,7 +125,7 @@ pub struct SceneArgs {
 
 impl SceneArgs {
     /// Loads and validates the scene with the overrides applied.
-    pub fn load(&self) -> Result<Scene, SceneError> {
+    pub fn load(&self) -> Result<ValidScene, SceneError> {
         Scene::load(&self.scene, &self.set)
     }
 }

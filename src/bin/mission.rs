@@ -180,7 +180,7 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
 /// `--plan`: every mission planned on a freshly built cell, printed; true if all can be.
 fn plan(args: &Args) -> anyhow::Result<bool> {
     let scene = load_scene(args)?;
-    let scene = runner::perturbed(&scene, args.seed);
+    let scene = runner::perturbed(&scene, args.seed)?;
     let mut all = true;
     let mut out = std::io::stdout().lock();
     for mission in &scene.missions {
@@ -291,7 +291,7 @@ fn bench(args: &Args, runs: usize) -> anyhow::Result<bool> {
 }
 
 /// The scene the run is for: the file's, or a random one generated in its cell.
-fn load_scene(args: &Args) -> anyhow::Result<scene::Scene> {
+fn load_scene(args: &Args) -> anyhow::Result<scene::ValidScene> {
     let base = args.scene.load()?;
     let scene = match args.random {
         None => base,
@@ -342,7 +342,9 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
                 known.join(", ")
             );
         }
-        scene.missions.retain(|m| args.missions.contains(&m.name));
+        let mut filtered = scene.into_scene();
+        filtered.missions.retain(|m| args.missions.contains(&m.name));
+        scene = filtered.validated()?;
     }
     let recording = args.record.is_some() || args.replay.is_some() || args.plots.is_some();
     let report = if recording {

@@ -13,7 +13,7 @@ use control::{ArmCommand, GripperCommand, Plant, PlantError};
 use kinematics::{Joints, UrModel};
 use nalgebra::Isometry3;
 use runner::{MissionReport, RunOptions, Verdict};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use serde::Serialize;
 use sim::Cell;
 
@@ -215,32 +215,31 @@ pub struct NoObserver;
 impl Observer for NoObserver {}
 
 /// Runs every mission of `scene` (perturbed by `seed` per its `[perturb]`), each on a fresh
-/// cell, and returns the report.
-pub fn run_scene(scene: &Scene, seed: u64) -> Result<RunReport, RunError> {
+/// cell, and returns the report. The scene is valid by its type and is not checked again; a
+/// perturbation with no valid draw is [`RunError::Mission`] naming the first mission.
+pub fn run_scene(scene: &ValidScene, seed: u64) -> Result<RunReport, RunError> {
     run_scene_observed(scene, seed, &mut NoObserver)
 }
 
 /// [`run_scene`] with an observer.
 pub fn run_scene_observed(
-    scene: &Scene,
+    scene: &ValidScene,
     seed: u64,
     observer: &mut dyn Observer,
 ) -> Result<RunReport, RunError> {
-    let scene = runner::perturbed(scene, seed);
+    let scene = runner::perturbed(scene, seed).map_err(|source| RunError::Mission {
+        mission: scene
+            .missions
+            .first()
+            .map_or_else(String::new, |m| m.name.clone()),
+        source,
+    })?;
     let wall = Instant::now();
     let mut missions = Vec::new();
     let mut steps = 0;
     let mut sim_time_s = 0.0;
     let mut state_hash = 0u64;
     let mut warnings = Vec::new();
-    // Once for every mission (they share the scene): the runner's check names why the scene
-    // changed (a perturbed start with no valid draw), which Cell::new's own could not.
-    if let Some(first) = scene.missions.first() {
-        runner::check_scene(&scene).map_err(|source| RunError::Mission {
-            mission: first.name.clone(),
-            source,
-        })?;
-    }
     for mission in &scene.missions {
         let cell = Cell::new(&scene)?;
         if warnings.is_empty() {

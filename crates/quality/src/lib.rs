@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use runner::{FailureKind, RunOptions, Verdict};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use serde::Serialize;
 use sim::{BuildOrder, Cell};
 
@@ -138,7 +138,7 @@ pub enum QualityError {
     Other(String),
 }
 
-fn load(options: &Options, file: &str, extra: &[String]) -> Result<Scene, QualityError> {
+fn load(options: &Options, file: &str, extra: &[String]) -> Result<ValidScene, QualityError> {
     let mut sets = options.sets.clone();
     sets.extend(extra.iter().cloned());
     Ok(Scene::load(&options.root.join("scenes").join(file), &sets)?)
@@ -423,7 +423,7 @@ fn threshold(
     mu: f64,
     bound: f64,
 ) -> Result<Option<f64>, QualityError> {
-    let scene_at = |force: f64| -> Result<Scene, QualityError> {
+    let scene_at = |force: f64| -> Result<ValidScene, QualityError> {
         let mut sets = vec![
             format!("gripper.pad_friction={mu}"),
             format!("gripper.force_n={force}"),
@@ -431,9 +431,9 @@ fn threshold(
         for cube in ["red", "green", "blue"] {
             sets.push(format!("cubes.{cube}.mass_kg={mass}"));
         }
-        let mut scene = load(options, "default.toml", &sets)?;
+        let mut scene = load(options, "default.toml", &sets)?.into_scene();
         scene.missions.retain(|m| m.name == "segregation");
-        Ok(scene)
+        Ok(scene.validated()?)
     };
     let passes = |force: f64| -> Result<bool, QualityError> {
         Ok(run_scene(&scene_at(force)?, 0)?.verdict == Verdict::Pass)
@@ -511,7 +511,7 @@ fn body_order(options: &Options) -> Result<f64, QualityError> {
 
 /// The body-order scene: the red cube alone at the spot (-0.10, 0.50) on the front
 /// table, moved to the left table, with `bystanders` cubes resting on the right table.
-pub fn order_scene(options: &Options, bystanders: usize) -> Result<Scene, QualityError> {
+pub fn order_scene(options: &Options, bystanders: usize) -> Result<ValidScene, QualityError> {
     let mut sets = vec![
         "missions=[{ name = \"one\", tasks = [{ cube = \"red\", table = \"left\" }] }]".to_string(),
     ];
@@ -519,15 +519,14 @@ pub fn order_scene(options: &Options, bystanders: usize) -> Result<Scene, Qualit
     for (i, [x, y]) in spots.iter().take(bystanders).enumerate() {
         sets.push(format!("cubes.s{i}.position_m=[{x}, {y}, 0.725]"));
     }
-    let mut scene = load(options, "default.toml", &sets)?;
+    let mut scene = load(options, "default.toml", &sets)?.into_scene();
     scene
         .cubes
         .retain(|name, _| name == "red" || name.starts_with('s'));
     if let Some(red) = scene.cubes.get_mut("red") {
         red.position_m = [-0.10, 0.50, 0.725];
     }
-    scene.validate()?;
-    Ok(scene)
+    Ok(scene.validated()?)
 }
 
 /// The repository root this crate was built in (for `scenes/`): two folders above

@@ -30,7 +30,7 @@ use std::collections::BTreeMap;
 use control::{Plant, PlantError};
 use kinematics::UrModel;
 use nalgebra::Isometry3;
-use scene::{Mission, Scene};
+use scene::{Mission, Scene, ValidScene};
 
 use crate::execute::{Exec, Stop};
 
@@ -52,8 +52,7 @@ pub enum MissionError {
     /// The scene names something the plant does not have.
     #[error("the plant has no cube '{0}'")]
     UnknownCube(String),
-    /// The scene given to [`run_mission`] does not validate: it was changed after loading
-    /// (a [`perturbed`] start with no valid draw, a sweep's variant).
+    /// No [`perturbed`] start is valid: every draw of `[perturb]` leaves the layout invalid.
     #[error("{why}: {}{}", problems.first().map_or("", String::as_str), more(problems.len()))]
     InvalidScene {
         /// Why the scene changed, e.g. `no valid start in 100 draws of [perturb] (...)`.
@@ -79,27 +78,6 @@ pub struct RunOptions {
     pub seed: u64,
 }
 
-/// Validates a scene changed after loading (a [`perturbed`] start, a sweep's variant) before
-/// a plant is built from it: [`MissionError::InvalidScene`] says why it changed.
-pub fn check_scene(scene: &Scene) -> Result<(), MissionError> {
-    scene.validate().map_err(|e| {
-        let p = &scene.perturb;
-        let why = if p.position_m != 0.0 || p.yaw_rad != 0.0 {
-            format!(
-                "no valid start in {MAX_PERTURB_DRAWS} draws of [perturb] \
-                 (position_m = {}, yaw_rad = {})",
-                p.position_m, p.yaw_rad
-            )
-        } else {
-            "the scene changed after loading is invalid".to_string()
-        };
-        MissionError::InvalidScene {
-            why,
-            problems: e.lines(),
-        }
-    })
-}
-
 fn check_cubes<P: Plant>(plant: &P, scene: &Scene) -> Result<(), MissionError> {
     for name in scene.cubes.keys() {
         if plant.cube_pose(name).is_none() {
@@ -115,12 +93,11 @@ fn check_cubes<P: Plant>(plant: &P, scene: &Scene) -> Result<(), MissionError> {
 /// stepped. The plans, or the first task that cannot be planned (with `time_s` 0).
 pub fn plan_mission<P: Plant>(
     plant: &mut P,
-    scene: &Scene,
+    scene: &ValidScene,
     mission: &Mission,
     model: &UrModel,
     options: &RunOptions,
 ) -> Result<Result<Vec<TaskPlan>, Failure>, MissionError> {
-    check_scene(scene)?;
     check_cubes(plant, scene)?;
     let mut exec = Exec::new(plant, scene, model, options);
     match preplan(&mut exec, mission) {
@@ -154,16 +131,15 @@ fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<Vec<Ta
 
 /// Executes one mission on `plant`, which must be freshly built from `scene`.
 ///
-/// The scene is validated first ([`Scene::validate`]): one changed after loading and no
-/// longer valid is an error, not a run.
+/// The scene is a [`ValidScene`], so it is not checked again: one changed after loading
+/// must be validated again ([`Scene::validated`]) before it can run.
 pub fn run_mission<P: Plant>(
     plant: &mut P,
-    scene: &Scene,
+    scene: &ValidScene,
     mission: &Mission,
     model: &UrModel,
     options: &RunOptions,
 ) -> Result<MissionReport, MissionError> {
-    check_scene(scene)?;
     check_cubes(plant, scene)?;
     let mut exec = Exec::new(plant, scene, model, options);
     let mut failures = Vec::new();

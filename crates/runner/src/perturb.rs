@@ -1,6 +1,8 @@
 //! The seeded perturbation of the cubes' start poses (`[perturb]`).
 
-use scene::Scene;
+use scene::{Scene, ValidScene};
+
+use crate::MissionError;
 
 /// How many perturbations [`perturbed`] draws, at most, looking for a valid layout.
 pub const MAX_PERTURB_DRAWS: usize = 100;
@@ -10,32 +12,42 @@ pub const MAX_PERTURB_DRAWS: usize = 100;
 /// configured the scene is returned unchanged, whatever the seed.
 ///
 /// A draw that leaves the layout invalid (two cubes overlapping, a cube over no table or cut
-/// into another table: what [`Scene::validate`] checks) is discarded and the next numbers of
+/// into another table: what [`Scene::validated`] checks) is discarded and the next numbers of
 /// the same seeded stream are drawn, up to [`MAX_PERTURB_DRAWS`] times: the start poses are
-/// uniform over the valid layouts, and the same seed always gives the same scene. If no draw
-/// is valid (a perturbation too large for the cell) the last one is returned, and
-/// [`crate::run_mission`] refuses to run it with [`crate::MissionError::InvalidScene`].
-pub fn perturbed(scene: &Scene, seed: u64) -> Scene {
+/// uniform over the valid layouts, and the same seed always gives the same scene, validated.
+/// If no draw is valid (a perturbation too large for the cell) the error is
+/// [`MissionError::InvalidScene`] with the last draw's problems.
+pub fn perturbed(scene: &ValidScene, seed: u64) -> Result<ValidScene, MissionError> {
     let p = &scene.perturb;
     if p.position_m == 0.0 && p.yaw_rad == 0.0 {
-        return scene.clone();
+        return Ok(scene.clone());
     }
     let mut rng = control::SplitMix64::new(seed ^ 0x05ee_d0fc_0be5);
-    let mut out = scene.clone();
+    let mut problems = Vec::new();
     for draw in 1..=MAX_PERTURB_DRAWS {
-        out = scene.clone();
+        let mut out = Scene::clone(scene);
         for cube in out.cubes.values_mut() {
             let mut uniform = |half: f64| half * (2.0 * rng.next_f64() - 1.0);
             cube.position_m[0] += uniform(p.position_m);
             cube.position_m[1] += uniform(p.position_m);
             cube.yaw_rad += uniform(p.yaw_rad);
         }
-        if out.validate().is_ok() {
-            if draw > 1 {
-                tracing::debug!(seed, draw, "perturbation re-drawn: earlier layouts invalid");
+        match out.validated() {
+            Ok(valid) => {
+                if draw > 1 {
+                    tracing::debug!(seed, draw, "perturbation re-drawn: earlier layouts invalid");
+                }
+                return Ok(valid);
             }
-            return out;
+            Err(e) => problems = e.lines(),
         }
     }
-    out
+    Err(MissionError::InvalidScene {
+        why: format!(
+            "no valid start in {MAX_PERTURB_DRAWS} draws of [perturb] \
+             (position_m = {}, yaw_rad = {})",
+            p.position_m, p.yaw_rad
+        ),
+        problems,
+    })
 }

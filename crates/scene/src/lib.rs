@@ -8,8 +8,10 @@
 //! files existing, and the physics numbers, time step and time budgets within what a 32-bit
 //! float simulation survives and a run can finish: [`MIN_DT_S`], [`MAX_GRAVITY_M_S2`], ...)
 //! and the error messages, each naming the file and the key path. It reports every problem at
-//! once rather than stopping at the first. [`Scene::validate`] re-checks a scene changed after
-//! loading (a perturbed start).
+//! once rather than stopping at the first. The loaders return a [`ValidScene`], a scene that
+//! says in its type that it passed validation (the simulator and the runner take one and do not
+//! check again); [`Scene::validated`] re-checks a scene changed after loading (a perturbed
+//! start) and makes it one.
 //!
 //! It also owns [`random`]: a seeded generator of random but feasible scenes in a given cell
 //! (the project's main workload), whose distribution, guarantees and limits its doc states.
@@ -56,6 +58,7 @@ mod keys;
 mod overrides;
 pub mod random;
 mod read;
+mod valid;
 mod validate;
 
 use std::collections::BTreeMap;
@@ -65,14 +68,17 @@ use serde::Serialize;
 
 pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
+pub use valid::ValidScene;
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
     MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TCP_OFFSET_M, MAX_TIMEOUT_S,
     MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
 
-/// A validated scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
-/// controller use, and the missions to run. It never changes once loaded.
+/// A scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
+/// controller use, and the missions to run. Its fields are public, so a `Scene` may have been
+/// edited past validation; [`ValidScene`] is one that has been validated (what the loaders
+/// return and what the simulator and runner take), and it never changes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scene {
     /// Simulation stepping and contact parameters (`[physics]`, optional).
@@ -533,7 +539,7 @@ impl Scene {
     /// `overrides` are `key.path=VALUE` strings as given to `--set` (VALUE in TOML syntax),
     /// applied in order before validation. Relative URDF paths are resolved against the
     /// folder of `path`.
-    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    pub fn load(path: &Path, overrides: &[String]) -> Result<ValidScene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             path: path.to_path_buf(),
             source,
@@ -547,7 +553,7 @@ impl Scene {
         text: &str,
         origin: &Path,
         overrides: &[String],
-    ) -> Result<Scene, SceneError> {
+    ) -> Result<ValidScene, SceneError> {
         let mut root: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             let (line, column) = e
                 .span()
@@ -572,7 +578,7 @@ impl Scene {
         overrides::annotate(&applied, &mut problems);
 
         if problems.is_empty() {
-            Ok(scene)
+            Ok(ValidScene::checked(scene))
         } else {
             Err(SceneError::Problems {
                 file: origin.to_path_buf(),
@@ -585,6 +591,7 @@ impl Scene {
     /// as the loader checks a file: every number's range, the layout (cubes resting on a table,
     /// inside nothing, overlapping nothing) and the missions' references. The URDF files are
     /// not looked at again. The error names [`Scene::source`] (or `<scene>`).
+    /// [`Scene::validated`] does the same and returns the scene as a [`ValidScene`].
     pub fn validate(&self) -> Result<(), SceneError> {
         let mut problems = Vec::new();
         validate::check(self, &read::Broken::default(), &mut problems);

@@ -1,7 +1,7 @@
 //! Random but feasible scenes in a given cell: the project's main workload.
 //!
 //! [`generate`] takes a base scene for the cell, a [`RandomSpec`] and a seed, and returns a
-//! validated [`Scene`]: the base's physics, robot, gripper, motion, limits, verdict,
+//! validated scene ([`ValidScene`]): the base's physics, robot, gripper, motion, limits, verdict,
 //! perception, perturb and tables, with new cubes (`c1`, `c2`, ...) and one mission,
 //! `random`. It also sets `gripper.force_n` (see below) and `limits.mission_timeout_s`:
 //! `60 s + verdict.settle_s + tasks x limits.task_timeout_s`, so that the mission budget never
@@ -144,7 +144,7 @@ pub use spec::RandomSpec;
 use layout::{Cell, Piles, Rest, Spot, WorkTable};
 use rng::SplitMix64;
 
-use crate::{Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Task, keys};
+use crate::{Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Task, ValidScene, keys};
 
 /// The colours of the cubes `c1`, `c2`, ... in order: Okabe and Ito's colour-blind-safe
 /// palette (orange, sky blue, bluish green, yellow, blue, vermillion, reddish purple, black).
@@ -191,7 +191,8 @@ pub fn cube_name(i: usize) -> String {
 
 /// A random scene in the cell of `base` (its cubes and missions are replaced) drawn from
 /// `spec` with `seed`. See the module doc for the distribution and what it guarantees.
-pub fn generate(base: &Scene, spec: &RandomSpec, seed: u64) -> Result<Scene, RandomError> {
+/// The scene is validated before it is returned, so it comes as a [`ValidScene`].
+pub fn generate(base: &Scene, spec: &RandomSpec, seed: u64) -> Result<ValidScene, RandomError> {
     spec.validate()?;
     check_cell(base)?;
     let cell = Cell {
@@ -206,10 +207,9 @@ pub fn generate(base: &Scene, spec: &RandomSpec, seed: u64) -> Result<Scene, Ran
         if let Some(mut draw) = Draw::new(&cell, &mut rng) {
             let force_n = grip.force_n(&mut draw, &mut rng)?;
             let scene = draw.scene(base, force_n, seed);
-            return match scene.validate() {
-                Ok(()) => Ok(scene),
-                Err(source) => Err(RandomError::Generated { seed, source }),
-            };
+            return scene
+                .validated()
+                .map_err(|source| RandomError::Generated { seed, source });
         }
     }
     Err(RandomError::Crowded {

@@ -28,10 +28,6 @@ pub use description::Description;
 /// Why a cell could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// The scene is out of bounds (a scene built or edited in code; a loaded one was checked
-    /// already).
-    #[error(transparent)]
-    Scene(#[from] scene::SceneError),
     /// A file could not be read.
     #[error("{}: {error}", path.display())]
     Io {

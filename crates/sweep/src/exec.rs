@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use runner::Verdict;
-use scene::Scene;
+use scene::ValidScene;
 
 use super::{Plan, SweepError};
 use cellrun::{RunReport, run_scene};
@@ -142,7 +142,7 @@ impl RunRow {
 pub fn run_one(
     point: usize,
     values: &[String],
-    scene: &Result<Scene, String>,
+    scene: &Result<ValidScene, String>,
     seed: u64,
 ) -> RunRow {
     let wall = Instant::now();

@@ -29,7 +29,7 @@ mod values;
 
 use std::path::PathBuf;
 
-use scene::{Problem, Scene, SceneError};
+use scene::{Problem, Scene, SceneError, ValidScene};
 use serde::{Deserialize, Serialize};
 
 pub use csv::parse_csv;
@@ -165,7 +165,7 @@ pub struct PlannedPoint {
     /// One value (TOML text) per parameter, in parameter order.
     pub values: Vec<String>,
     /// The validated, mission-filtered scene, or the one-line reason it is invalid here.
-    pub scene: Result<Scene, String>,
+    pub scene: Result<ValidScene, String>,
 }
 
 /// A sweep ready to run: every grid point of the shard loaded.
@@ -180,7 +180,7 @@ pub struct Plan {
     /// The planned points of the shard, in grid order.
     pub points: Vec<PlannedPoint>,
     /// The base scene (base overrides, mission filter, no grid values).
-    pub base: Scene,
+    pub base: ValidScene,
     /// The random-scene distribution, parsed from [`SweepSpec::random`].
     pub random: Option<scene::random::RandomSpec>,
 }
@@ -193,7 +193,7 @@ impl Plan {
 
     /// The scene seed `seed` of `point` runs: the point's scene, or the random scene
     /// generated in its cell from `seed`.
-    pub fn scene_for(&self, point: &PlannedPoint, seed: u64) -> Result<Scene, String> {
+    pub fn scene_for(&self, point: &PlannedPoint, seed: u64) -> Result<ValidScene, String> {
         randomized(&point.scene, self.random.as_ref(), seed)
     }
 
@@ -203,7 +203,7 @@ impl Plan {
         if self.random.is_some() {
             return false;
         }
-        let quiet = |s: &Scene| {
+        let quiet = |s: &ValidScene| {
             s.perturb.position_m == 0.0
                 && s.perturb.yaw_rad == 0.0
                 && s.perception.position_noise_m == 0.0
@@ -219,10 +219,10 @@ impl Plan {
 
 /// `scene`, or with `random` the random scene generated in its cell from `seed`.
 pub(crate) fn randomized(
-    scene: &Result<Scene, String>,
+    scene: &Result<ValidScene, String>,
     random: Option<&scene::random::RandomSpec>,
     seed: u64,
-) -> Result<Scene, String> {
+) -> Result<ValidScene, String> {
     let scene = scene.as_ref().map_err(String::clone)?;
     match random {
         None => Ok(scene.clone()),
@@ -307,7 +307,7 @@ pub(crate) fn load_point(
     scene: &std::path::Path,
     overrides: &[String],
     keys: &[&str],
-) -> Result<Scene, PointError> {
+) -> Result<ValidScene, PointError> {
     match Scene::load(scene, overrides) {
         Ok(scene) => Ok(scene),
         Err(SceneError::Problems { file, problems }) => {
@@ -369,12 +369,13 @@ fn name_params(line: &str, keys: &[&str]) -> String {
     out
 }
 
-/// `scene` with only the missions named in `keep` (all of them when `keep` is empty).
+/// `scene` with only the missions named in `keep` (all of them when `keep` is empty),
+/// validated again.
 fn keep_missions(
-    mut scene: Scene,
+    scene: ValidScene,
     keep: &[String],
     path: &std::path::Path,
-) -> Result<Scene, SweepError> {
+) -> Result<ValidScene, SweepError> {
     if keep.is_empty() {
         return Ok(scene);
     }
@@ -392,8 +393,9 @@ fn keep_missions(
             });
         }
     }
+    let mut scene = scene.into_scene();
     scene.missions.retain(|m| keep.contains(&m.name));
-    Ok(scene)
+    Ok(scene.validated()?)
 }
 
 #[cfg(test)]

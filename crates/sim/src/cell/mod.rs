@@ -28,7 +28,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use rapier3d::prelude::*;
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
 use crate::SimError;
 
@@ -58,7 +58,7 @@ struct RefusedCommand {
     field: String,
 }
 
-/// The simulated cell. Built from a validated [`Scene`]; all mutable state lives here.
+/// The simulated cell. Built from a [`ValidScene`]; all mutable state lives here.
 pub struct Cell {
     world: PhysicsWorld,
     materials: friction::Materials,
@@ -93,30 +93,31 @@ impl Cell {
     /// Builds the cell: floor, tables, cubes, and the arm with the gripper on `tool0`, put in
     /// the scene's home pose before the first step.
     ///
-    /// The scene is validated first ([`Scene::validate`]): a scene built or edited in code is
-    /// held to the same bounds as a scene file, so its numbers cannot reach rapier out of
-    /// range ([`SimError::Scene`]).
-    pub fn new(scene: &Scene) -> Result<Self, SimError> {
+    /// The scene is a [`ValidScene`]: a scene built or edited in code was held to the same
+    /// bounds as a scene file when it became one ([`Scene::validated`]), so its numbers cannot
+    /// reach rapier out of range, and it is not checked again here.
+    pub fn new(scene: &ValidScene) -> Result<Self, SimError> {
         Self::with_search_path(scene, &[])
     }
 
     /// Like [`Cell::new`], with extra folders to resolve `package://` mesh paths.
-    pub fn with_search_path(scene: &Scene, search_path: &[PathBuf]) -> Result<Self, SimError> {
-        scene.validate()?;
+    pub fn with_search_path(
+        scene: &ValidScene,
+        search_path: &[PathBuf],
+    ) -> Result<Self, SimError> {
         Self::build(scene, search_path, &BuildOrder::default())
     }
 
     /// Like [`Cell::new`], with the bodies put into rapier's world in `order`: for tests that
     /// a run does not depend on the order rapier keeps its bodies in (it solves their
     /// constraints in that order).
-    pub fn with_order(scene: &Scene, order: &BuildOrder) -> Result<Self, SimError> {
-        scene.validate()?;
+    pub fn with_order(scene: &ValidScene, order: &BuildOrder) -> Result<Self, SimError> {
         Self::build(scene, &[], order)
     }
 
-    /// Like [`Cell::new`] but without validating the scene: for tests of the guards that
-    /// stop a run when the state turns non-finite or absurdly fast, which validation would
-    /// otherwise keep out of reach. A scene outside validation's bounds may make rapier
+    /// Like [`Cell::new`] but from a [`Scene`] that need not be valid: for tests of the guards
+    /// that stop a run when the state turns non-finite or absurdly fast, which validation
+    /// would otherwise keep out of reach. A scene outside validation's bounds may make rapier
     /// panic; use [`Cell::new`].
     pub fn new_unchecked(scene: &Scene) -> Result<Self, SimError> {
         Self::build(scene, &[], &BuildOrder::default())
