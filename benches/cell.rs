@@ -12,12 +12,12 @@ use control::{GripperCommand, Plant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use scene::Scene;
+use scene::ValidScene;
 use sim::Cell;
 
-fn scene(overrides: &[String]) -> Scene {
+fn scene(overrides: &[String]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
-    match Scene::load(&path, overrides) {
+    match scene::Scene::load(&path, overrides) {
         Ok(s) => s,
         Err(e) => panic!("{e}"),
     }

@@ -13,9 +13,9 @@ use std::path::Path;
 
 use cellrun::{RunReport, run_scene};
 use runner::FailureKind;
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
-fn scene(file: &str, sets: &[&str]) -> Scene {
+fn scene(file: &str, sets: &[&str]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(file);
@@ -128,9 +128,10 @@ fn noisy_single(seed: u64) -> RunReport {
     let mut s = scene(
         "default.toml",
         &[ONE_TASK, "perception.position_noise_m=0.02"],
-    );
+    )
+    .into_scene();
     s.cubes.retain(|name, _| name == "red");
-    run_scene(&s, seed).expect("the scene runs")
+    run_scene(&s.validated().expect("still valid"), seed).expect("the scene runs")
 }
 
 #[test]

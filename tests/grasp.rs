@@ -7,9 +7,9 @@ use std::path::Path;
 
 use cellrun::{RunReport, run_scene};
 use runner::{FailureKind, Verdict};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
-fn scene(sets: &[String]) -> Scene {
+fn scene(sets: &[String]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
     Scene::load(&path, sets).expect("the scene loads")
 }
@@ -31,9 +31,10 @@ fn a_single_cube_is_carried_at_20_n() {
     // The scene: the red cube alone at (-0.10, 0.50) to the left table slipped.
     let mut s = scene(&sets(&[
         "missions=[{ name = \"one\", tasks = [{ cube = \"red\", table = \"left\" }] }]",
-    ]));
+    ]))
+    .into_scene();
     s.cubes.retain(|name, _| name == "red");
-    let r = run_scene(&s, 0).expect("runs");
+    let r = run_scene(&s.validated().expect("still valid"), 0).expect("runs");
     assert_eq!(r.verdict, Verdict::Pass, "{:?}", kinds(&r));
 }
 
@@ -73,9 +74,9 @@ fn segregation_at(mass: f64, mu: f64, force: f64) -> RunReport {
     for cube in ["red", "green", "blue"] {
         list.push(format!("cubes.{cube}.mass_kg={mass}"));
     }
-    let mut s = scene(&list);
+    let mut s = scene(&list).into_scene();
     s.missions.retain(|m| m.name == "segregation");
-    run_scene(&s, 0).expect("runs")
+    run_scene(&s.validated().expect("still valid"), 0).expect("runs")
 }
 
 #[test]

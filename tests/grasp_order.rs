@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use kinematics::UrModel;
 use runner::{RunOptions, Verdict, run_mission};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use sim::{BuildOrder, Cell};
 
 /// In-hand poses agree within this, m. The issue asked for 0.1 mm; at the default settings the
@@ -29,7 +29,7 @@ fn repo() -> PathBuf {
 
 /// The default cell with the red cube alone at the issue's spot, moved to the left table, and
 /// `bystanders` cubes resting on the right table (they fall asleep early).
-fn scene(bystanders: usize) -> Scene {
+fn scene(bystanders: usize) -> ValidScene {
     let mut sets = vec![
         "missions=[{ name = \"one\", tasks = [{ cube = \"red\", table = \"left\" }] }]".to_string(),
     ];
@@ -38,13 +38,14 @@ fn scene(bystanders: usize) -> Scene {
         sets.push(format!("cubes.s{i}.position_m=[{x}, {y}, 0.725]"));
     }
     let path = repo().join("scenes/default.toml");
-    let mut scene = Scene::load(&path, &sets).expect("the scene loads");
+    let mut scene = Scene::load(&path, &sets)
+        .expect("the scene loads")
+        .into_scene();
     scene
         .cubes
         .retain(|name, _| name == "red" || name.starts_with('s'));
     scene.cubes.get_mut("red").expect("red").position_m = [-0.10, 0.50, 0.725];
-    scene.validate().expect("still valid");
-    scene
+    scene.validated().expect("still valid")
 }
 
 struct Outcome {

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use scene::{Place, Scene};
+use scene::{Place, Scene, ValidScene};
 use serde_json::Value;
 
 /// The verdict's own tolerances are the scene's; this test re-checks with the defaults.
@@ -122,7 +122,7 @@ fn failure_kinds(report: &Value) -> Vec<String> {
         .collect()
 }
 
-fn load(scene: &str, overrides: &[String]) -> Scene {
+fn load(scene: &str, overrides: &[String]) -> ValidScene {
     Scene::load(&repo().join(scene), overrides).expect("scene loads")
 }
 

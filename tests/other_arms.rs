@@ -10,7 +10,7 @@ use std::process::Command;
 
 use cellrun::{RunError, run_scene};
 use runner::Verdict;
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -31,11 +31,11 @@ fn third_party(relative: &str) -> Option<PathBuf> {
     }
 }
 
-fn default_with(sets: &[String]) -> Scene {
+fn default_with(sets: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
 }
 
-fn assert_passes(scene: &Scene) {
+fn assert_passes(scene: &ValidScene) {
     let report = run_scene(scene, 0).expect("it runs");
     for m in &report.missions {
         assert_eq!(

@@ -6,13 +6,13 @@ use std::path::Path;
 
 use cellrun::run_scene;
 use runner::{FailureKind, Verdict};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
 /// Generated scenes the suite runs (the CI budget allows about this many; `quality` and
 /// `sweep --random-scenes` run hundreds).
 const SCENES: u64 = 40;
 
-fn cell() -> Scene {
+fn cell() -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
     Scene::load(&path, &[]).expect("the default scene loads")
 }
@@ -43,8 +43,8 @@ fn forty_random_scenes_pass() {
 
 /// The default cell with only `cubes` (name, x, y) resting on the tables and one mission of
 /// `tasks` (cube, target table).
-fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> Scene {
-    let mut s = cell();
+fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> ValidScene {
+    let mut s = cell().into_scene();
     let template = s.cubes["red"].clone();
     s.cubes.clear();
     for (name, x, y) in cubes {
@@ -67,8 +67,7 @@ fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> Scene {
             })
             .collect(),
     }];
-    s.validate().expect("valid");
-    s
+    s.validated().expect("valid")
 }
 
 #[test]

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use runner::{FailureKind, Verdict};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use sim::{Cell, GripperCommand};
 use ur5cell::run::{RunReport, run_scene};
 
@@ -57,7 +57,7 @@ fn vendor_sets(urdf: &Path, extra: &[String]) -> Vec<String> {
     sets
 }
 
-fn default_with(sets: &[String]) -> Scene {
+fn default_with(sets: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
 }
 
@@ -77,10 +77,12 @@ fn the_default_missions_pass_with_the_vendor_rg2() {
     let scene = default_with(&vendor_sets(&urdf, &[]));
     // The scene file for users is the same scene.
     let mut file = Scene::load(&repo().join("tests/data/vendor-rg2.toml"), &[])
-        .expect("tests/data/vendor-rg2.toml loads");
+        .expect("tests/data/vendor-rg2.toml loads")
+        .into_scene();
     file.source = scene.source.clone();
     assert_eq!(
-        file, scene,
+        file,
+        Scene::clone(&scene),
         "tests/data/vendor-rg2.toml is the default scene with the vendor RG2"
     );
 
@@ -295,9 +297,9 @@ fn segregation_at(urdf: &Path, mass: f64, mu: f64, force: f64) -> RunReport {
     for cube in ["red", "green", "blue"] {
         list.push(format!("cubes.{cube}.mass_kg={mass}"));
     }
-    let mut s = default_with(&vendor_sets(urdf, &list));
+    let mut s = default_with(&vendor_sets(urdf, &list)).into_scene();
     s.missions.retain(|m| m.name == "segregation");
-    run_scene(&s, 0).expect("runs")
+    run_scene(&s.validated().expect("still valid"), 0).expect("runs")
 }
 
 fn slipped(report: &RunReport) -> bool {

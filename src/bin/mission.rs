@@ -343,7 +343,9 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
             );
         }
         let mut filtered = scene.into_scene();
-        filtered.missions.retain(|m| args.missions.contains(&m.name));
+        filtered
+            .missions
+            .retain(|m| args.missions.contains(&m.name));
         scene = filtered.validated()?;
     }
     let recording = args.record.is_some() || args.replay.is_some() || args.plots.is_some();

@@ -9,12 +9,12 @@ use control::fake::{FakePlant, Fault};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use runner::{FailureKind, MissionReport, RunOptions, TaskStatus, Verdict, run_mission};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 
 /// The RG2's TCP in `tool0`, as the project's URDF gives it.
 const TCP_Z_M: f64 = 0.18659;
 
-fn scene(sets: &[&str]) -> Scene {
+fn scene(sets: &[&str]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     Scene::load(&path, &sets).expect("the default scene loads")
@@ -48,7 +48,7 @@ fn plant(scene: &Scene) -> FakePlant {
     plant
 }
 
-fn run(scene: &Scene, plant: &mut FakePlant) -> MissionReport {
+fn run(scene: &ValidScene, plant: &mut FakePlant) -> MissionReport {
     run_mission(
         plant,
         scene,

@@ -3,16 +3,14 @@
 
 use std::path::Path;
 
-use control::fake::FakePlant;
-use kinematics::UrModel;
-use runner::{MissionError, RunOptions, perturbed, run_mission};
-use scene::Scene;
+use runner::{MissionError, perturbed};
+use scene::{Scene, ValidScene};
 
 /// The robustness perturbation: ±2 cm in x and y, ±15 deg of yaw.
 const POSITION_M: f64 = 0.02;
 const YAW_RAD: f64 = 0.2618;
 
-fn default_scene(sets: &[String]) -> Scene {
+fn default_scene(sets: &[String]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
     Scene::load(&path, sets).expect("the default scene loads")
 }
@@ -28,16 +26,17 @@ fn perturb_sets(position_m: f64, yaw_rad: f64) -> Vec<String> {
 fn no_perturbation_leaves_the_scene_alone_whatever_the_seed() {
     let scene = default_scene(&[]);
     for seed in [0, 1, 7, u64::MAX] {
-        assert_eq!(perturbed(&scene, seed), scene);
+        assert_eq!(perturbed(&scene, seed).expect("no perturbation"), scene);
     }
 }
 
 #[test]
 fn the_same_seed_gives_the_same_start_and_another_seed_another() {
     let scene = default_scene(&perturb_sets(POSITION_M, YAW_RAD));
-    let a = perturbed(&scene, 7);
-    assert_eq!(a, perturbed(&scene, 7));
-    assert_ne!(a, perturbed(&scene, 8));
+    let draw = |seed| perturbed(&scene, seed).expect("a valid start");
+    let a = draw(7);
+    assert_eq!(a, draw(7));
+    assert_ne!(a, draw(8));
     assert_ne!(a.cubes, scene.cubes);
     for (name, cube) in &a.cubes {
         let start = &scene.cubes[name];
@@ -59,7 +58,9 @@ fn every_seed_gives_a_valid_layout_redrawing_overlaps() {
     for (position_m, yaw_rad) in [(POSITION_M, YAW_RAD), (0.04, YAW_RAD)] {
         let scene = default_scene(&perturb_sets(position_m, yaw_rad));
         for seed in 0..1000 {
-            let start = perturbed(&scene, seed);
+            // A `ValidScene` by its type; checked again here, as the loader would.
+            let start = perturbed(&scene, seed)
+                .unwrap_or_else(|e| panic!("±{position_m} m, seed {seed}: {e}"));
             assert!(
                 start.validate().is_ok(),
                 "±{position_m} m, seed {seed}: {:?}",
@@ -71,19 +72,10 @@ fn every_seed_gives_a_valid_layout_redrawing_overlaps() {
 
 #[test]
 fn a_perturbation_too_large_for_the_cell_is_refused_not_run() {
-    // ±1 m throws every cube off the 0.4 m front table: no draw is valid.
+    // ±1 m throws every cube off the 0.4 m front table: no draw is valid, so there is no
+    // valid start to build a plant from, let alone run.
     let scene = default_scene(&perturb_sets(1.0, 0.0));
-    let start = perturbed(&scene, 3);
-    assert!(start.validate().is_err());
-    let mut plant = FakePlant::new(start.robot.home_q_rad, start.physics.dt_s);
-    let err = run_mission(
-        &mut plant,
-        &start,
-        &start.missions[0],
-        &UrModel::ur5(),
-        &RunOptions { seed: 3 },
-    )
-    .expect_err("an invalid start must not run");
+    let err = perturbed(&scene, 3).expect_err("an invalid start must not be returned");
     match &err {
         MissionError::InvalidScene { why, problems } => {
             assert!(why.contains("[perturb]"), "{why}");
@@ -101,5 +93,4 @@ fn a_perturbation_too_large_for_the_cell_is_refused_not_run() {
             && message.contains("over no table"),
         "{message}"
     );
-    assert_eq!(plant.steps(), 0, "nothing was stepped");
 }

@@ -56,7 +56,7 @@ fn origin() -> PathBuf {
     data_dir().join("unit.toml")
 }
 
-fn load(text: &str, sets: &[&str]) -> Result<Scene, SceneError> {
+fn load(text: &str, sets: &[&str]) -> Result<ValidScene, SceneError> {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     Scene::from_toml_str(text, &origin(), &sets)
 }
@@ -98,7 +98,7 @@ fn render(problems: &[Problem]) -> String {
         .collect::<String>()
 }
 
-fn ok(text: &str, sets: &[&str]) -> Scene {
+fn ok(text: &str, sets: &[&str]) -> ValidScene {
     match load(text, sets) {
         Ok(scene) => scene,
         Err(e) => panic!("expected the scene to load, got:\n{e}"),
@@ -200,7 +200,9 @@ fn a_scene_written_relative_to_a_folder_loads_from_there_and_names_no_absolute_p
     assert!(text.contains("urdf = \"../stub.urdf\""), "{text}");
     let again = Scene::from_toml_str(&text, &folder.join("saved.toml"), &[]);
     assert_eq!(
-        again.map(|s| (s.robot.urdf, s.gripper.urdf)).ok(),
+        again
+            .map(|s| (s.robot.urdf.clone(), s.gripper.urdf.clone()))
+            .ok(),
         Some((scene.robot.urdf.clone(), scene.gripper.urdf.clone()))
     );
 }
@@ -525,9 +527,14 @@ fn numbers_that_would_overflow_the_simulators_f32_are_bounded() {
 fn validate_rechecks_a_scene_changed_after_loading() {
     let scene = ok(BASE, &[]);
     assert!(scene.validate().is_ok());
-    let mut moved = scene.clone();
+    let mut moved = Scene::clone(&scene);
     moved.cubes.get_mut("blue").expect("blue").position_m[0] = -0.08;
     let e = moved.validate().expect_err("overlap");
+    assert_eq!(
+        moved.clone().validated().err().map(|v| v.to_string()),
+        Some(e.to_string()),
+        "validated() refuses it as validate() does"
+    );
     assert_eq!(e.problems().len(), 1, "{e}");
     has(e.problems(), "cubes.blue.position_m", "overlaps cube red");
     assert!(
@@ -535,12 +542,25 @@ fn validate_rechecks_a_scene_changed_after_loading() {
             .starts_with(&format!("{}: ", origin().display())),
         "{e}"
     );
-    let mut off = scene;
+    let mut off = scene.into_scene();
     off.cubes.get_mut("red").expect("red").position_m[1] = 0.8;
     off.source = None;
     let e = off.validate().expect_err("off the table");
     has(e.problems(), "cubes.red.position_m", "over no table");
     assert!(e.to_string().starts_with("<scene>: "), "{e}");
+    assert!(ValidScene::try_from(off).is_err(), "TryFrom validates too");
+}
+
+#[test]
+fn a_valid_scene_edited_and_validated_again_is_valid_again() {
+    let scene = ok(BASE, &[]);
+    let mut edited = scene.clone().into_scene();
+    edited.gripper.force_n = 5.0;
+    let again = edited.validated().expect("still valid");
+    assert_eq!(again.gripper.force_n, 5.0);
+    assert_eq!(Scene::from(again.clone()), again.clone().into_scene());
+    let back = ValidScene::try_from(again.into_scene()).expect("valid");
+    assert_ne!(back, scene, "the edit is kept");
 }
 
 #[test]

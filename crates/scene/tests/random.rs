@@ -8,7 +8,7 @@ use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_4};
 use std::path::{Path, PathBuf};
 
 use scene::random::{RandomError, RandomSpec, generate};
-use scene::{MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Place, Scene};
+use scene::{MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Place, Scene, ValidScene};
 
 /// How many seeds the distribution tests draw.
 const SEEDS: u64 = 2000;
@@ -23,11 +23,11 @@ fn default_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml")
 }
 
-fn base() -> Scene {
+fn base() -> ValidScene {
     Scene::load(&default_path(), &[]).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn draw(base: &Scene, spec: &RandomSpec, seed: u64) -> Scene {
+fn draw(base: &Scene, spec: &RandomSpec, seed: u64) -> ValidScene {
     generate(base, spec, seed).unwrap_or_else(|e| panic!("seed {seed}: {e}"))
 }
 
@@ -405,9 +405,10 @@ fn generated_scenes_survive_a_toml_round_trip() {
         let scene = draw(&base, &spec, seed);
         let text = scene.to_toml_string();
         let mut again = Scene::from_toml_str(&text, &default_path(), &[])
-            .unwrap_or_else(|e| panic!("seed {seed}: {e}\n{text}"));
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}\n{text}"))
+            .into_scene();
         again.source = scene.source.clone();
-        assert_eq!(again, scene, "seed {seed}");
+        assert_eq!(again, Scene::clone(&scene), "seed {seed}");
     }
 }
 
@@ -645,7 +646,7 @@ fn a_cell_the_spec_cannot_use_gives_an_error_naming_the_key() {
         Err(e) => e.to_string(),
     };
 
-    let mut narrow = base();
+    let mut narrow = base().into_scene();
     narrow.gripper.open_width_m = 0.065;
     let message = first_line(&narrow);
     assert!(
@@ -653,7 +654,7 @@ fn a_cell_the_spec_cannot_use_gives_an_error_naming_the_key() {
         "{message}"
     );
 
-    let mut slippery = base();
+    let mut slippery = base().into_scene();
     slippery.gripper.pad_friction = 0.0;
     let message = first_line(&slippery);
     assert!(
@@ -661,7 +662,7 @@ fn a_cell_the_spec_cannot_use_gives_an_error_naming_the_key() {
         "{message}"
     );
 
-    let mut alone = base();
+    let mut alone = base().into_scene();
     alone.tables.retain(|name, _| name == "center");
     alone.cubes.clear();
     alone.missions.clear();
@@ -671,7 +672,7 @@ fn a_cell_the_spec_cannot_use_gives_an_error_naming_the_key() {
         "{message}"
     );
 
-    let mut broken = base();
+    let mut broken = base().into_scene();
     broken.physics.dt_s = 1.0;
     let message = first_line(&broken);
     assert!(message.contains("physics.dt_s"), "{message}");

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use scene::{Place, Problem, Scene, SceneError};
+use scene::{Place, Problem, Scene, SceneError, ValidScene};
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -38,7 +38,7 @@ fn repo_scenes() -> Vec<PathBuf> {
     scenes
 }
 
-fn load_with_stubs(name: &str) -> Scene {
+fn load_with_stubs(name: &str) -> ValidScene {
     let path = repo().join("scenes").join(name);
     Scene::load(&path, &stub_sets()).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -103,11 +103,11 @@ fn every_repo_scene_round_trips_through_its_resolved_toml() {
         assert_eq!(
             Scene {
                 source: None,
-                ..again
+                ..again.into_scene()
             },
             Scene {
                 source: None,
-                ..scene
+                ..scene.into_scene()
             }
         );
     }
@@ -235,12 +235,12 @@ fn the_variants_share_the_default_cell() {
             Scene {
                 missions: Vec::new(),
                 source: None,
-                ..variant
+                ..variant.into_scene()
             },
             Scene {
                 missions: Vec::new(),
                 source: None,
-                ..default.clone()
+                ..default.clone().into_scene()
             },
             "{name}"
         );

@@ -259,9 +259,10 @@ fn describe(shape: &dyn ParryShape, hulls: bool) -> (Isometry3<f64>, Shape) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use scene::ValidScene;
     use std::path::Path;
 
-    fn default_cell() -> (Scene, Cell) {
+    fn default_cell() -> (ValidScene, Cell) {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
         let scene = Scene::load(&path, &[]).expect("the default scene loads");
         let cell = Cell::new(&scene).expect("the cell builds");

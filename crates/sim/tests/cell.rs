@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use control::{JointServo, Plant, ServoOptions, Trajectory};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use sim::{Cell, GripperCommand, SimError};
 
 /// Joint hold tolerance under gravity (issue: 0.1 deg per joint over 10 s).
@@ -28,7 +28,7 @@ fn shared() -> PathBuf {
     repo().join("../shared")
 }
 
-fn default_scene(overrides: &[String]) -> Scene {
+fn default_scene(overrides: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), overrides).expect("default scene loads")
 }
 

@@ -8,11 +8,11 @@
 
 use std::path::Path;
 
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use sim::cell::MAX_SANE_SPEED_M_S;
 use sim::{Cell, GripperCommand, SimError};
 
-fn default_scene(overrides: &[&str]) -> Scene {
+fn default_scene(overrides: &[&str]) -> ValidScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Scene::load(&path, &overrides).expect("the scene loads")
@@ -26,13 +26,16 @@ fn run_until_error(cell: &mut Cell, max_steps: usize) -> Option<SimError> {
 #[test]
 fn a_non_finite_state_stops_at_its_step_naming_the_body() {
     // 1e39 m is finite in f64 and infinite in the simulator's f32: validation refuses it, so
-    // it is written past validation here.
-    let mut scene = default_scene(&[]);
+    // it is written past validation here: `Cell::new` takes only a `ValidScene`, which this
+    // scene cannot become.
+    let mut scene = default_scene(&[]).into_scene();
     scene.cubes.get_mut("red").expect("red").position_m[0] = 1e39;
-    assert!(scene.validate().is_err(), "validation refuses the scene");
+    let refused = scene.clone().validated().err().map(|e| e.to_string());
     assert!(
-        matches!(Cell::new(&scene), Err(SimError::Scene(_))),
-        "Cell::new validates"
+        refused
+            .as_deref()
+            .is_some_and(|e| e.contains("cubes.red.position_m")),
+        "validation refuses the scene: {refused:?}"
     );
     let mut cell = Cell::new_unchecked(&scene).expect("the cell builds");
     match run_until_error(&mut cell, 10) {

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use scene::Scene;
+use scene::{Scene, ValidScene};
 use sim::{Cell, SimError};
 
 fn repo() -> PathBuf {
@@ -70,7 +70,7 @@ fn write(name: &str, text: &str) -> PathBuf {
     path
 }
 
-fn scene_with(urdf: &Path, extra: &[&str]) -> Scene {
+fn scene_with(urdf: &Path, extra: &[&str]) -> ValidScene {
     let mut sets = vec![
         format!("gripper.urdf={:?}", urdf.display().to_string()),
         "gripper.tcp_link=\"tip_frame\"".to_string(),

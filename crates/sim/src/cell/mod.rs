@@ -101,10 +101,7 @@ impl Cell {
     }
 
     /// Like [`Cell::new`], with extra folders to resolve `package://` mesh paths.
-    pub fn with_search_path(
-        scene: &ValidScene,
-        search_path: &[PathBuf],
-    ) -> Result<Self, SimError> {
+    pub fn with_search_path(scene: &ValidScene, search_path: &[PathBuf]) -> Result<Self, SimError> {
         Self::build(scene, search_path, &BuildOrder::default())
     }
 
