@@ -27,14 +27,6 @@ fn run(file: &str, sets: &[&str], seed: u64) -> RunReport {
     run_scene(&scene(file, sets), seed).expect("the scene runs")
 }
 
-fn kinds(report: &RunReport) -> Vec<FailureKind> {
-    report
-        .missions
-        .iter()
-        .flat_map(|m| m.failures.iter().map(|f| f.kind))
-        .collect()
-}
-
 fn first(report: &RunReport) -> Option<FailureKind> {
     report
         .missions
@@ -139,7 +131,7 @@ fn fingers_that_close_beside_a_misperceived_cube_miss_the_grasp() {
     // Seed 1 puts the believed cube 4 cm off along the pads: they close on nothing.
     let r = noisy_single(1);
     assert!(
-        kinds(&r).contains(&FailureKind::MissedGrasp),
+        r.failure_kinds().contains(&FailureKind::MissedGrasp),
         "{:?}",
         details(&r)
     );
@@ -170,7 +162,7 @@ fn a_grip_below_coulombs_bound_slips() {
 #[test]
 fn a_cube_released_off_its_stack_drops_and_falls_off() {
     let r = run("stack-offset.toml", &[], 0);
-    let k = kinds(&r);
+    let k = r.failure_kinds();
     assert!(k.contains(&FailureKind::Drop), "{:?}", details(&r));
     assert!(k.contains(&FailureKind::FellOff), "{:?}", details(&r));
 }
@@ -199,7 +191,7 @@ fn a_task_over_its_budget_times_out() {
 #[test]
 fn the_tasks_after_a_failure_are_not_attempted() {
     let r = run("default.toml", &["gripper.force_n=0.2"], 0);
-    let k = kinds(&r);
+    let k = r.failure_kinds();
     assert!(k.contains(&FailureKind::NotAttempted), "{:?}", details(&r));
     let seg = &r.missions[0];
     assert!(seg.cubes.iter().any(|c| !c.attempted));
@@ -217,7 +209,7 @@ fn cubes_dropped_on_a_stack_land_misplaced_and_shove_it() {
         ],
         0,
     );
-    let k = kinds(&r);
+    let k = r.failure_kinds();
     assert!(k.contains(&FailureKind::Misplaced), "{:?}", details(&r));
     assert!(k.contains(&FailureKind::Disturbed), "{:?}", details(&r));
 }

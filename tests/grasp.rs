@@ -18,14 +18,6 @@ fn sets(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }
 
-fn kinds(report: &RunReport) -> Vec<FailureKind> {
-    report
-        .missions
-        .iter()
-        .flat_map(|m| m.failures.iter().map(|f| f.kind))
-        .collect()
-}
-
 #[test]
 fn a_single_cube_is_carried_at_20_n() {
     // The scene: the red cube alone at (-0.10, 0.50) to the left table slipped.
@@ -35,7 +27,7 @@ fn a_single_cube_is_carried_at_20_n() {
     .into_scene();
     s.cubes.retain(|name, _| name == "red");
     let r = run_scene(&s.validated().expect("still valid"), 0).expect("runs");
-    assert_eq!(r.verdict, Verdict::Pass, "{:?}", kinds(&r));
+    assert_eq!(r.verdict, Verdict::Pass, "{:?}", r.failure_kinds());
 }
 
 #[test]
@@ -50,7 +42,7 @@ fn one_kilogram_cubes_are_carried_at_20_n() {
         0,
     )
     .expect("runs");
-    assert_eq!(r.verdict, Verdict::Pass, "{:?}", kinds(&r));
+    assert_eq!(r.verdict, Verdict::Pass, "{:?}", r.failure_kinds());
     for t in r.missions.iter().flat_map(|m| &m.tasks) {
         let g = t.grasp.as_ref().expect("a grasp");
         assert!((g.force_margin - 20.0 / g.coulomb_bound_n).abs() < 1e-9);
@@ -87,18 +79,19 @@ fn the_smallest_grip_that_carries_is_within_10_percent_of_coulomb() {
         let b = bound(mass, mu);
         let below = segregation_at(mass, mu, 0.9 * b);
         assert!(
-            kinds(&below)
+            below
+                .failure_kinds()
                 .iter()
                 .any(|k| matches!(k, FailureKind::Slip | FailureKind::Drop)),
             "{mass} kg, mu {mu}: at 0.9 x {b:.2} N it should slip: {:?}",
-            kinds(&below)
+            below.failure_kinds()
         );
         let above = segregation_at(mass, mu, 1.1 * b);
         assert_eq!(
             above.verdict,
             Verdict::Pass,
             "{mass} kg, mu {mu}: at 1.1 x {b:.2} N it should be carried: {:?}",
-            kinds(&above)
+            above.failure_kinds()
         );
     }
 }
@@ -119,7 +112,12 @@ fn a_millimetre_of_perception_noise_still_passes() {
     // sigma 1 mm and 0.5 deg: seeds 1-10 of the default scene pass.
     for seed in 1..=10 {
         let r = noisy(seed, 0.001, 0.5f64.to_radians());
-        assert_eq!(r.verdict, Verdict::Pass, "seed {seed}: {:?}", kinds(&r));
+        assert_eq!(
+            r.verdict,
+            Verdict::Pass,
+            "seed {seed}: {:?}",
+            r.failure_kinds()
+        );
     }
 }
 
@@ -129,14 +127,14 @@ fn perception_noise_never_fakes_a_slip_or_a_missed_grasp() {
     // the same noise), but the slip watch compares true poses with true poses.
     for seed in 1..=10 {
         let r = noisy(seed, 0.002, 1f64.to_radians());
-        for k in kinds(&r) {
+        for k in r.failure_kinds() {
             assert!(
                 !matches!(
                     k,
                     FailureKind::Slip | FailureKind::MissedGrasp | FailureKind::Drop
                 ),
                 "seed {seed}: {:?}",
-                kinds(&r)
+                r.failure_kinds()
             );
         }
     }

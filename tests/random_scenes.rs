@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use cellrun::run_scene;
-use runner::{FailureKind, Verdict};
+use runner::Verdict;
 use scene::{Scene, ValidScene};
 
 /// Generated scenes the suite runs (the CI budget allows about this many; `quality` and
@@ -26,12 +26,7 @@ fn forty_random_scenes_pass() {
         let s = scene::random::generate(&base, &spec, seed).expect("a scene");
         let r = run_scene(&s, seed).expect("it runs");
         if r.verdict != Verdict::Pass {
-            let kinds: Vec<FailureKind> = r
-                .missions
-                .iter()
-                .flat_map(|m| m.failures.iter().map(|f| f.kind))
-                .collect();
-            failed.push((seed, kinds));
+            failed.push((seed, r.failure_kinds()));
         }
     }
     assert!(

@@ -61,14 +61,6 @@ fn default_with(sets: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
 }
 
-fn kinds(report: &RunReport) -> Vec<FailureKind> {
-    report
-        .missions
-        .iter()
-        .flat_map(|m| m.failures.iter().map(|f| f.kind))
-        .collect()
-}
-
 #[test]
 fn the_default_missions_pass_with_the_vendor_rg2() {
     let Some(urdf) = third_party(VENDOR_URDF) else {
@@ -303,7 +295,8 @@ fn segregation_at(urdf: &Path, mass: f64, mu: f64, force: f64) -> RunReport {
 }
 
 fn slipped(report: &RunReport) -> bool {
-    kinds(report)
+    report
+        .failure_kinds()
         .iter()
         .any(|k| matches!(k, FailureKind::Slip | FailureKind::Drop))
 }
@@ -337,14 +330,14 @@ fn the_grip_holds_above_coulombs_bound_and_slips_below() {
         assert!(
             slipped(&below),
             "{mass} kg, mu {mu}: at 0.9 x {b:.2} N it should slip: {:?}",
-            kinds(&below)
+            below.failure_kinds()
         );
         let above = segregation_at(&urdf, mass, mu, 1.1 * b);
         assert_eq!(
             above.verdict,
             Verdict::Pass,
             "{mass} kg, mu {mu}: at 1.1 x {b:.2} N it should be carried: {:?}",
-            kinds(&above)
+            above.failure_kinds()
         );
     }
     // Grippy pads on a heavy cube: the linkage tightens under the load.
@@ -357,13 +350,13 @@ fn the_grip_holds_above_coulombs_bound_and_slips_below() {
                 r.verdict,
                 Verdict::Pass,
                 "{mass} kg, mu {mu}: at {factor} x {b:.2} N it should be carried: {:?}",
-                kinds(&r)
+                r.failure_kinds()
             );
         } else {
             assert!(
                 slipped(&r),
                 "{mass} kg, mu {mu}: at {factor} x {b:.2} N it should slip: {:?}",
-                kinds(&r)
+                r.failure_kinds()
             );
         }
     }

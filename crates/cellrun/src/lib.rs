@@ -12,7 +12,7 @@ use std::time::Instant;
 use control::{ArmCommand, GripperCommand, Plant, PlantError};
 use kinematics::{Joints, UrModel};
 use nalgebra::Isometry3;
-use runner::{MissionReport, RunOptions, Verdict};
+use runner::{FailureKind, MissionReport, RunOptions, Verdict};
 use scene::{Scene, ValidScene};
 use serde::Serialize;
 use sim::Cell;
@@ -147,6 +147,16 @@ pub struct RunReport {
     pub warnings: Vec<String>,
     /// The resolved scene (after overrides and the seed's perturbation), TOML.
     pub scene: String,
+}
+
+impl RunReport {
+    /// Every failure's kind, mission by mission in time order.
+    pub fn failure_kinds(&self) -> Vec<FailureKind> {
+        self.missions
+            .iter()
+            .flat_map(|m| m.failures.iter().map(|f| f.kind))
+            .collect()
+    }
 }
 
 /// Why a scene could not be run (as opposed to running and failing).

@@ -153,14 +153,6 @@ fn worst_xy(report: &RunReport) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn kinds(report: &RunReport) -> Vec<FailureKind> {
-    report
-        .missions
-        .iter()
-        .flat_map(|m| m.failures.iter().map(|f| f.kind))
-        .collect()
-}
-
 /// Runs the suite.
 pub fn run(options: &Options) -> Result<Outcome, QualityError> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -214,12 +206,15 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
     checks.push(Check {
         name: "stack_offset".into(),
         pass: offset_ok,
-        figure: format!("failures {:?}", kinds(&offset)),
+        figure: format!("failures {:?}", offset.failure_kinds()),
         bound: "green fell_off, the others placed".into(),
         ratio: if offset_ok { 0.0 } else { f64::INFINITY },
     });
     let drop = run_scene(&load(options, "stack-drop.toml", &[])?, 0)?;
-    let stands = kinds(&drop).iter().all(|k| *k == FailureKind::Misplaced)
+    let stands = drop
+        .failure_kinds()
+        .iter()
+        .all(|k| *k == FailureKind::Misplaced)
         && drop
             .missions
             .iter()
@@ -230,7 +225,7 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
         pass: stands,
         figure: format!(
             "failures {:?}, worst {:.2} mm",
-            kinds(&drop),
+            drop.failure_kinds(),
             worst_xy(&drop) * 1e3
         ),
         bound: "lands on the stack upright (at most misplaced)".into(),
@@ -316,7 +311,7 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
         .enumerate()
         .filter(|(_, r)| !r.as_ref().is_ok_and(|r| r.verdict == Verdict::Pass))
         .map(|(seed, r)| match r {
-            Ok(r) => format!("{seed} ({:?})", kinds(r).first()),
+            Ok(r) => format!("{seed} ({:?})", r.failure_kinds().first()),
             Err(e) => format!("{seed} (error: {e})"),
         })
         .collect();

@@ -94,9 +94,9 @@ impl RunRow {
     /// The row of a run that happened.
     fn from_report(point: usize, values: &[String], seed: u64, report: &RunReport) -> RunRow {
         let failures = report
-            .missions
+            .failure_kinds()
             .iter()
-            .flat_map(|m| m.failures.iter().map(|f| f.kind.as_str().to_string()))
+            .map(|k| k.as_str().to_string())
             .collect();
         let detail = report
             .missions
