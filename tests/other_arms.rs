@@ -5,31 +5,14 @@
 //!
 //! Without `../shared` these tests say so and skip; `.ci/run` requires it.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{repo, third_party};
+
 use std::process::Command;
 
 use cellrun::{RunError, run_scene};
 use runner::Verdict;
 use scene::{Scene, ValidScene};
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// `../shared/third_party/<relative>`, or None (with a line saying what is missing) when the
-/// checkout has no `../shared` beside it.
-fn third_party(relative: &str) -> Option<PathBuf> {
-    let path = repo().join("../shared/third_party").join(relative);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!(
-            "skipped: {} is missing: the third-party robot descriptions live in ../shared/third_party beside the checkout (never copied into it)",
-            path.display()
-        );
-        None
-    }
-}
 
 fn default_with(sets: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")

@@ -10,8 +10,11 @@
 //!
 //! Without `../shared` these tests say so and skip; `.ci/run` requires it.
 
+mod common;
+use common::{repo, third_party};
+
 use std::f64::consts::{FRAC_PI_2, PI};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
@@ -26,25 +29,6 @@ const VENDOR_URDF: &str = "onrobot_rg2/rg2.urdf";
 /// The TCP of the vendor model: the centre of the pads' contact faces at a 50 mm grip, in
 /// `onrobot_rg2_base_link` (derived in `tests/data/vendor-rg2.toml`).
 const TCP_OFFSET: &str = "gripper.tcp_offset_m=[0.0, 0.0, 0.2117]";
-
-fn repo() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// `../shared/third_party/<relative>`, or None (with a line saying what is missing) when the
-/// checkout has no `../shared` beside it.
-fn third_party(relative: &str) -> Option<PathBuf> {
-    let path = repo().join("../shared/third_party").join(relative);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!(
-            "skipped: {} is missing: the third-party robot descriptions live in ../shared/third_party beside the checkout (never copied into it)",
-            path.display()
-        );
-        None
-    }
-}
 
 /// The overrides that put the vendor RG2 on the default scene's arm.
 fn vendor_sets(urdf: &Path, extra: &[String]) -> Vec<String> {
