@@ -144,6 +144,21 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+/// Draws `text` as the plot's title in a 40 px band at the top of `area` and returns the rest.
+fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (title, body) = area.split_vertically(40);
+    title.titled(text, (FONT, 24)).map_err(err)?;
+    Ok(body)
+}
+
+/// A legend's sample: a 16 px line from `(x, y)` in `style`.
+fn legend_line(x: i32, y: i32, style: ShapeStyle) -> PathElement<(i32, i32)> {
+    PathElement::new(vec![(x, y), (x + 16, y)], style)
+}
+
 /// `[lo, hi]` of `values` with a margin; never empty.
 fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     let (lo, hi) = values
@@ -197,10 +212,7 @@ fn draw_joints<DB: DrawingBackend>(
     let names: Vec<String> = header
         .map(|h| h.arm_joints.clone())
         .unwrap_or_else(|| (1..=6).map(|i| format!("joint {i}")).collect());
-    let (title, body) = area.split_vertically(40);
-    title
-        .titled("Arm joints: commanded (dashed) and measured", (FONT, 24))
-        .map_err(err)?;
+    let body = titled(area, "Arm joints: commanded (dashed) and measured")?;
     let panels = body.split_evenly((4, 2));
     for (j, panel) in panels.iter().enumerate().take(6) {
         let y = range(frames.iter().flat_map(|f| [f.q_rad[j], f.q_target_rad[j]]));
@@ -257,10 +269,7 @@ fn draw_tcp_path<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let frames = &recording.frames;
     let header = recording.header.as_ref();
-    let (title, body) = area.split_vertically(40);
-    title
-        .titled("TCP path (one colour per mission)", (FONT, 24))
-        .map_err(err)?;
+    let body = titled(area, "TCP path (one colour per mission)")?;
     let (top, side) = body.split_horizontally(600);
     let (xr, yr) = square_ranges(recording, 0, 1);
     // The front view zooms on the heights the TCP visits (unequal scales).
@@ -319,9 +328,9 @@ fn draw_tcp_path<DB: DrawingBackend>(
                     .and_then(|h| h.missions.get(m))
                     .map(|m| m.name.clone())
                     .unwrap_or_default();
-                series.label(name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                });
+                series
+                    .label(name)
+                    .legend(move |(x, y)| legend_line(x, y, color.stroke_width(2)));
             }
         }
         draw_legend(&mut chart)?;
@@ -337,10 +346,7 @@ fn draw_gripper<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let frames = &recording.frames;
     let header = recording.header.as_ref();
-    let (title, body) = area.split_vertically(40);
-    title
-        .titled("Gripper: pad width and grip force", (FONT, 24))
-        .map_err(err)?;
+    let body = titled(area, "Gripper: pad width and grip force")?;
     let panels = body.split_evenly((2, 1));
     let y = range(frames.iter().map(|f| f.gripper_width_m * 1e3));
     let mut chart = time_chart(
@@ -389,9 +395,7 @@ fn draw_gripper<DB: DrawingBackend>(
             ))
             .map_err(err)?
             .label(pad_label(header, p))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+            .legend(move |(x, y)| legend_line(x, y, color.stroke_width(2)));
     }
     if let Some(force) = commanded {
         let t_end = frames.last().map_or(1.0, |f| f.t_s);
@@ -404,7 +408,7 @@ fn draw_gripper<DB: DrawingBackend>(
             ))
             .map_err(err)?
             .label(format!("commanded grip force ({force} N)"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(1)));
+            .legend(|(x, y)| legend_line(x, y, BLACK.stroke_width(1)));
     }
     draw_legend(&mut chart)?;
     Ok(())
@@ -418,10 +422,7 @@ fn draw_cube_heights<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let frames = &recording.frames;
     let header = recording.header.as_ref();
-    let (title, body) = area.split_vertically(40);
-    title
-        .titled("Cube heights (centre z)", (FONT, 24))
-        .map_err(err)?;
+    let body = titled(area, "Cube heights (centre z)")?;
     let cubes = header.map(|h| h.cubes.clone()).unwrap_or_default();
     let z = |f: &Frame, body: usize| f.poses.get(body).copied().flatten().map(|p| p[2]);
     let y = range(
@@ -441,9 +442,7 @@ fn draw_cube_heights<DB: DrawingBackend>(
             ))
             .map_err(err)?
             .label(cube.name.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(3))
-            });
+            .legend(move |(x, y)| legend_line(x, y, color.stroke_width(3)));
     }
     chart
         .configure_series_labels()
@@ -479,13 +478,10 @@ fn draw_slip<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let frames = &recording.frames;
     let header = recording.header.as_ref();
-    let (title, body) = area.split_vertically(40);
-    title
-        .titled(
-            "In the hand: the held cube in the pad frame, and friction against mu N",
-            (FONT, 24),
-        )
-        .map_err(err)?;
+    let body = titled(
+        area,
+        "In the hand: the held cube in the pad frame, and friction against mu N",
+    )?;
     let panels = body.split_evenly((2, 1));
     // Each grip: (mission, task, cube, from, to) from the phase events.
     let mut grips: Vec<(usize, String, f64, f64)> = Vec::new();
@@ -581,9 +577,9 @@ fn draw_slip<DB: DrawingBackend>(
                 ))
                 .map_err(err)?;
             if i == 0 {
-                series.label(*name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-                });
+                series
+                    .label(*name)
+                    .legend(move |(x, y)| legend_line(x, y, color.stroke_width(2)));
             }
         }
     }
@@ -635,9 +631,7 @@ fn draw_slip<DB: DrawingBackend>(
             )
             .map_err(err)?
             .label(format!("{} friction", pad_label(header, p)))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
+            .legend(move |(x, y)| legend_line(x, y, color.stroke_width(2)));
         chart
             .draw_series(
                 limit
@@ -646,9 +640,7 @@ fn draw_slip<DB: DrawingBackend>(
             )
             .map_err(err)?
             .label(format!("{} mu N", pad_label(header, p)))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.mix(0.4).stroke_width(2))
-            });
+            .legend(move |(x, y)| legend_line(x, y, color.mix(0.4).stroke_width(2)));
     }
     draw_legend(&mut chart)
 }
