@@ -73,9 +73,10 @@ fn segregation_at(mass: f64, mu: f64, force: f64) -> RunReport {
 
 #[test]
 fn the_smallest_grip_that_carries_is_within_10_percent_of_coulomb() {
-    // Corners of the grid: light and heavy, slippery and grippy pads. 10 % below the
-    // bound the cube must slip; 10 % above it must be carried.
-    for (mass, mu) in [(0.05, 0.3), (2.0, 1.2), (1.0, 0.3)] {
+    // Corners of the grid: light and heavy, slippery and grippy pads, and 2 kg at 0.8,
+    // which needed 1.13x the bound before the payload feed-forward (the arm rocked as it took
+    // the load). 10 % below the bound the cube must slip; 10 % above it must be carried.
+    for (mass, mu) in [(0.05, 0.3), (2.0, 1.2), (1.0, 0.3), (2.0, 0.8)] {
         let b = bound(mass, mu);
         let below = segregation_at(mass, mu, 0.9 * b);
         assert!(

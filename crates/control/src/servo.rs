@@ -9,7 +9,9 @@
 //!
 //! Holding against gravity is done by integral action, not gravity compensation: gravity
 //! compensation would need the link masses and centres of mass, which the controller does not
-//! know (they live in the URDF the sim loads) and which change when a cube is carried. The
+//! know (they live in the URDF the sim loads) and which change when a cube is carried. (The
+//! runner adds the gripped cube's weight on top as a feed-forward of the position target, as a
+//! UR program sets its payload: the integral then removes only what that model misses.) The
 //! integral term `e_i` accumulates `ki (q_des - q) dt` and is added to the position target, so
 //! in steady state the spring is pre-stretched by exactly `load / k` and `q = q_des`. It is
 //! clamped to `+-integral_limit_rad` (anti-windup: a blocked joint, e.g. in a collision, must

@@ -30,6 +30,26 @@ pub const GRIPPER_TIMEOUT_S: f64 = 5.0;
 /// A move whose joints end farther than this from its goal did not arrive, rad.
 pub const ARRIVAL_TOLERANCE_RAD: f64 = 0.005;
 
+/// The payload the arm's servo carries by feed-forward, as a UR program sets its payload
+/// (`set_payload`) once it has gripped: the gripped cube's mass as the scene gives it, and a
+/// level ramped from 0 to 1 over the grip settle (the cube still stands on its support) and back
+/// to 0 from the release.
+///
+/// Why: the servo's integral term alone takes the cube's weight only after the lift has begun
+/// (0.1-0.2 s, `control::servo`), so the arm sagged and rocked while the load moved from the
+/// table to the pads. At 2 kg and pad friction 0.8 that rocking swung the pad normals between 9
+/// and 18 N, and the smallest grip that carried the segregation sequence was 13.3 % over
+/// Coulomb's bound (0.3 kg at 1.2: 12.1 %). With the weight fed forward while the cube still
+/// stands on the table, the pads take it over quasi-statically during the settle: 9.8 % and
+/// 6.2 % (README, Physics). The links' own weight is compensated in the plant; the feed-forward
+/// adds only the payload's.
+#[derive(Debug, Default, Clone, Copy)]
+struct Payload {
+    mass_kg: f64,
+    level: f64,
+    target: f64,
+}
+
 /// A task stopped early: a failure to report, or an error that ends the run.
 pub(crate) enum Stop {
     Failed(Failure),
@@ -56,6 +76,8 @@ pub(crate) struct Exec<'a, P: Plant> {
     pub watch: Watch,
     /// Set once the arm stopped on a failure: it holds where it stopped.
     stopped: bool,
+    /// The payload the servo feeds forward: the gripped cube's weight.
+    payload: Payload,
     /// Failures seen that did not stop the task (a released cube that fell), for its end.
     pub pending: Vec<Failure>,
     /// What the current task's cube stood on when the task began (ground truth).
@@ -120,6 +142,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             hold: JointSample::at_rest(q),
             watch: Watch::new(scene),
             stopped: false,
+            payload: Payload::default(),
             pending: Vec::new(),
             start_support: BodyRef::Floor,
             task_deadline_s: f64::INFINITY,
@@ -367,6 +390,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         if let Some(held) = self.watch.held.take() {
             report.grasp = Some(held.grasp);
         }
+        self.payload.target = 0.0;
         let z = self.plant.cube_pose(name).map_or(0.0, |p| p.translation.z);
         self.watch.released = Some(Released {
             cube: name.to_string(),
@@ -575,6 +599,8 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.plant.command_gripper(&self.gripper);
         self.monitor.reset();
         self.wait_gripper(true, cube)?;
+        self.payload.mass_kg = self.scene.cubes.get(cube).map_or(0.0, |c| c.mass_kg);
+        self.payload.target = 1.0;
         let until = self.plant.time_s() + GRIP_SETTLE_S;
         while self.plant.time_s() < until {
             self.tick()?;
@@ -653,7 +679,11 @@ impl<'a, P: Plant> Exec<'a, P> {
     fn step_servo(&mut self) -> Result<(), Stop> {
         let dt = self.plant.dt_s();
         let q = self.plant.arm_q();
-        let command: ArmCommand = self.servo.step(&self.hold.q, &self.hold.qd, &q, dt);
+        let mut command: ArmCommand = self.servo.step(&self.hold.q, &self.hold.qd, &q, dt);
+        let ff = self.payload_feedforward(&q, dt);
+        for (target, offset) in command.q_target.iter_mut().zip(ff) {
+            *target += offset;
+        }
         // Never hand the plant a non-finite target (rapier's motor constraints can panic on
         // one): it means the measured state or the plan went non-finite.
         let finite = |j: &Joints| j.iter().all(|x| x.is_finite());
@@ -667,6 +697,35 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.plant.step()?;
         self.steps += 1;
         Ok(())
+    }
+
+    /// The position offsets that make the joint motors carry the payload's weight: each
+    /// joint's share `-tau / k` of the torque the payload exerts (its weight at the TCP), times
+    /// the ramp level, which moves toward its target at `1 / GRIP_SETTLE_S` per second.
+    fn payload_feedforward(&mut self, q: &Joints, dt: f64) -> Joints {
+        let rate = dt / GRIP_SETTLE_S;
+        let p = &mut self.payload;
+        p.level += (p.target - p.level).clamp(-rate, rate);
+        if p.level <= 0.0 || p.mass_kg <= 0.0 {
+            return [0.0; 6];
+        }
+        let k = self.scene.robot.joint_stiffness_nm_rad;
+        let tcp = self.world_from_tcp(q);
+        let g = Vector3::from(self.scene.physics.gravity_m_s2);
+        let weight = control::ContactForce {
+            link: String::new(),
+            finger: false,
+            frame: 6,
+            point_m: tcp.translation.vector.into(),
+            force_n: (g * self.payload.mass_kg * self.payload.level).into(),
+        };
+        let tau = Watch::contact_torques_nm(
+            self.planner.model,
+            &self.planner.world_from_base,
+            q,
+            &[weight],
+        );
+        std::array::from_fn(|i| -tau[i] / k)
     }
 
     /// One control step: servo, step the plant, watch for failures.
