@@ -7,9 +7,10 @@
 //! The checks, each on the scene files of `scenes/` and the cell of `scenes/default.toml`, with
 //! the suite's overrides (`--set`) applied to every scene:
 //! - `placement`: the default scene passes, every cube within 1 mm (xy) of its target;
-//! - `thresholds`: over a grid of cube mass and pad friction, the smallest grip with which the
+//! - `thresholds`: over a grid of cube mass and pad friction, the smallest grip from which the
 //!   segregation sequence passes is within 10 % of Coulomb's bound m (|g| + a) / (2 mu), a the
-//!   lift's acceleration (found by bisection between 0.5 and 2 times the bound);
+//!   lift's acceleration (walking down from 2 times the bound to the first grip that fails,
+//!   then bisecting);
 //! - `in_hand`: in every task of the default scene and of the random scenes whose grip is at
 //!   least 1.5 times Coulomb's bound, the cube moves less than 0.5 mm and 0.5 deg in the hand;
 //! - `body_order`: one pick and place under six solver orders (0 to 3 sleeping bystanders, the
@@ -47,9 +48,9 @@ pub const IN_HAND_MARGIN: f64 = 1.5;
 pub const BODY_ORDER_M: f64 = 1e-4;
 /// Random scenes that must pass.
 pub const RANDOM_PASS_RATE: f64 = 0.995;
-/// Bisection steps of a threshold search (after checking both ends): the bracket ends at
-/// 1.5 / 2^7 of the bound, about 1.2 %.
-const THRESHOLD_PROBES: usize = 7;
+/// Bisection steps of a threshold search, between two rungs of [`THRESHOLD_LADDER`] (at most
+/// 0.5x apart, 0.05x near the bound): the bracket ends within 0.05 / 2^4 of the bound, 0.3 %.
+const THRESHOLD_PROBES: usize = 4;
 
 /// What the suite runs.
 #[derive(Debug, Clone)]
@@ -409,9 +410,21 @@ struct ThresholdCell {
 /// A cube's centre in the TCP frame at the grip and at the release, m.
 type InHandPoses = ([f64; 3], [f64; 3]);
 
-/// The smallest grip (N) with which the segregation sequence passes with every cube of
-/// `mass` at pad friction `mu`, bisected in [0.5, 2] x `bound`; `None` if the range does not
-/// bracket it.
+/// Grips, as multiples of Coulomb's bound, that a threshold search walks down from the top:
+/// the threshold is bracketed between the first one that fails and the one above it.
+const THRESHOLD_LADDER: [f64; 12] = [
+    2.0, 1.5, 1.3, 1.2, 1.15, 1.1, 1.05, 1.0, 0.95, 0.9, 0.75, 0.5,
+];
+
+/// The smallest grip (N) from which the segregation sequence passes with every cube of `mass`
+/// at pad friction `mu`: the grip found by bisection below the lowest rung of
+/// [`THRESHOLD_LADDER`] that passes with every rung above it passing too. `None` if 2x the
+/// bound fails or 0.5x passes.
+///
+/// Why walk down and not bisect [0.5, 2] at once: passing is not monotonic in the grip. At
+/// 0.3 kg and pad friction 1.2 the sequence passes at 1.06x and 1.15x but fails at 1.1x and
+/// 1.2x (the green cube slides out during the carry), and a plain bisection reported the
+/// lucky 1.06x as the threshold. What a user needs is the grip from which the cell works.
 fn threshold(
     options: &Options,
     mass: f64,
@@ -433,10 +446,19 @@ fn threshold(
     let passes = |force: f64| -> Result<bool, QualityError> {
         Ok(run_scene(&scene_at(force)?, 0)?.verdict == Verdict::Pass)
     };
-    let (mut lo, mut hi) = (0.5 * bound, 2.0 * bound);
-    if !passes(hi)? || passes(lo)? {
-        return Ok(None);
+    let mut hi = None;
+    let mut lo = None;
+    for ratio in THRESHOLD_LADDER {
+        if passes(ratio * bound)? {
+            hi = Some(ratio * bound);
+        } else {
+            lo = Some(ratio * bound);
+            break;
+        }
     }
+    let (Some(mut lo), Some(mut hi)) = (lo, hi) else {
+        return Ok(None);
+    };
     for _ in 0..THRESHOLD_PROBES {
         let mid = (lo + hi) / 2.0;
         if passes(mid)? {
