@@ -136,32 +136,12 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
 
 fn physics(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Physics {
     let d = Physics::default();
-    let solver_iterations = match f.opt::<i64>("solver_iterations", out) {
-        None => d.solver_iterations,
-        Some(n) if (1..=MAX_SOLVER_ITERATIONS).contains(&n) => {
-            usize::try_from(n).unwrap_or(d.solver_iterations)
-        }
-        Some(n) => {
-            out.push(Problem::new(
-                f.key_path("solver_iterations"),
-                format!("must be between 1 and {MAX_SOLVER_ITERATIONS}, got {n}"),
-            ));
-            d.solver_iterations
-        }
-    };
-    let internal_pgs_iterations = match f.opt::<i64>("internal_pgs_iterations", out) {
-        None => d.internal_pgs_iterations,
-        Some(n) if (1..=MAX_PGS_ITERATIONS).contains(&n) => {
-            usize::try_from(n).unwrap_or(d.internal_pgs_iterations)
-        }
-        Some(n) => {
-            out.push(Problem::new(
-                f.key_path("internal_pgs_iterations"),
-                format!("must be between 1 and {MAX_PGS_ITERATIONS}, got {n}"),
-            ));
-            d.internal_pgs_iterations
-        }
-    };
+    let solver_iterations = f
+        .ranged("solver_iterations", 1, MAX_SOLVER_ITERATIONS, out)
+        .unwrap_or(d.solver_iterations);
+    let internal_pgs_iterations = f
+        .ranged("internal_pgs_iterations", 1, MAX_PGS_ITERATIONS, out)
+        .unwrap_or(d.internal_pgs_iterations);
     let physics = Physics {
         dt_s: f.or("dt_s", d.dt_s, out),
         solver_iterations,
@@ -185,10 +165,12 @@ fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
     let joint_stiffness_nm_rad = f.or("joint_stiffness_nm_rad", d.joint_stiffness_nm_rad, out);
     let robot = Robot {
         model: f.or("model", d.model, out),
-        urdf: f.req_path("urdf", out),
-        base_position_m: f.req("base_position_m", out).unwrap_or(d.base_position_m),
+        urdf: f.required("urdf", out).unwrap_or_default(),
+        base_position_m: f
+            .required("base_position_m", out)
+            .unwrap_or(d.base_position_m),
         base_yaw_rad: f.or("base_yaw_rad", d.base_yaw_rad, out),
-        home_q_rad: f.req("home_q_rad", out).unwrap_or(d.home_q_rad),
+        home_q_rad: f.required("home_q_rad", out).unwrap_or(d.home_q_rad),
         joint_stiffness_nm_rad,
         joint_damping_nms_rad: f
             .opt("joint_damping_nms_rad", out)
@@ -210,7 +192,7 @@ fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
 fn gripper(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Gripper {
     let d = Gripper::default();
     let gripper = Gripper {
-        urdf: f.req_path("urdf", out),
+        urdf: f.required("urdf", out).unwrap_or_default(),
         force_n: f.or("force_n", d.force_n, out),
         speed_m_s: f.or("speed_m_s", d.speed_m_s, out),
         pad_friction: f.or("pad_friction", d.pad_friction, out),
@@ -285,7 +267,7 @@ fn perturb(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Perturb {
 fn table(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Table {
     let d = Table::default();
     let table = Table {
-        center_m: f.req("center_m", out).unwrap_or(d.center_m),
+        center_m: f.required("center_m", out).unwrap_or(d.center_m),
         top_z_m: f.or("top_z_m", d.top_z_m, out),
         size_m: f.or("size_m", d.size_m, out),
         friction: f.or("friction", d.friction, out),
@@ -297,7 +279,7 @@ fn table(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Table {
 fn cube(mut f: Fields<'_>, name: &str, out: &mut Vec<Problem>) -> Cube {
     let d = Cube::default();
     let cube = Cube {
-        position_m: f.req("position_m", out).unwrap_or(d.position_m),
+        position_m: f.required("position_m", out).unwrap_or(d.position_m),
         yaw_rad: f.or("yaw_rad", d.yaw_rad, out),
         size_m: f.or("size_m", d.size_m, out),
         mass_kg: f.or("mass_kg", d.mass_kg, out),
@@ -309,7 +291,7 @@ fn cube(mut f: Fields<'_>, name: &str, out: &mut Vec<Problem>) -> Cube {
 }
 
 fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
-    let name = f.req::<String>("name", out).unwrap_or_default();
+    let name = f.required::<String>("name", out).unwrap_or_default();
     let tasks = f
         .array_of_tables("tasks", true, out)
         .into_iter()
@@ -328,7 +310,7 @@ fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Probl
 }
 
 fn task(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Task {
-    let cube = f.req::<String>("cube", out).unwrap_or_default();
+    let cube = f.required::<String>("cube", out).unwrap_or_default();
     let table = f.opt::<String>("table", out);
     let on = f.opt::<String>("on", out);
     let at_m = f.opt::<[f64; 2]>("at_m", out);
@@ -475,6 +457,12 @@ impl FromToml for Vec<String> {
     }
 }
 
+impl FromToml for PathBuf {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        String::from_toml(value, path, out).map(PathBuf::from)
+    }
+}
+
 impl<const N: usize> FromToml for [f64; N] {
     fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
         let Value::Array(items) = value else {
@@ -589,16 +577,29 @@ impl<'t> Fields<'t> {
     }
 
     /// A required value: `None` (with a problem pushed) if absent or wrong.
-    fn req<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
+    fn required<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
         let value = self.value(key, true, out)?;
         T::from_toml(value, &self.key_path(key), out)
     }
 
-    /// A required path; empty if absent or wrong.
-    fn req_path(&mut self, key: &'static str, out: &mut Vec<Problem>) -> PathBuf {
-        self.req::<String>(key, out)
-            .map(PathBuf::from)
-            .unwrap_or_default()
+    /// An integer in `min..=max`: `None` if absent or wrong (a problem is then pushed).
+    fn ranged<T: TryFrom<i64>>(
+        &mut self,
+        key: &'static str,
+        min: i64,
+        max: i64,
+        out: &mut Vec<Problem>,
+    ) -> Option<T> {
+        let n = self.opt::<i64>(key, out)?;
+        if (min..=max).contains(&n) {
+            T::try_from(n).ok()
+        } else {
+            out.push(Problem::new(
+                self.key_path(key),
+                format!("must be between {min} and {max}, got {n}"),
+            ));
+            None
+        }
     }
 
     /// A sub-table. Absent: `None` with a problem if `required`, else an empty section.
