@@ -305,6 +305,51 @@ fn every_unknown_key_is_reported_with_its_path() {
 }
 
 #[test]
+fn keys_are_read_in_their_read_order() {
+    // Problems come in the order the keys are read, and an unknown key lists the keys in it:
+    // `[physics]` and `[robot]` read theirs in an order of their own, not in field order.
+    let p = with_sets(&[
+        "physics.dt_s=\"x\"",
+        "physics.internal_pgs_iterations=0",
+        "physics.solver_iterations=0",
+        "robot.model=1",
+        "robot.joint_stiffness_nm_rad=\"x\"",
+    ]);
+    let paths: Vec<&str> = p.iter().map(|p| p.path.as_str()).collect();
+    assert_eq!(
+        paths,
+        [
+            "physics.solver_iterations",
+            "physics.internal_pgs_iterations",
+            "physics.dt_s",
+            "robot.joint_stiffness_nm_rad",
+            "robot.model",
+        ],
+        "{}",
+        render(&p)
+    );
+    has(
+        &p,
+        "physics.internal_pgs_iterations",
+        "must be between 1 and 100, got 0",
+    );
+    has(
+        &with_sets(&["physics.warp=1"]),
+        "physics.warp",
+        "unknown key (expected one of: solver_iterations, internal_pgs_iterations, dt_s, \
+         friction_in_bias_pass, prediction_distance_m, contact_natural_frequency_hz, \
+         contact_damping_ratio, gravity_m_s2)",
+    );
+    has(
+        &with_sets(&["robot.warp=1"]),
+        "robot.warp",
+        "unknown key (expected one of: joint_stiffness_nm_rad, model, urdf, base_position_m, \
+         base_yaw_rad, home_q_rad, joint_damping_nms_rad, flange_link, gravity_compensation, \
+         protective_stop_torque_nm, following_error_rad, following_error_time_s)",
+    );
+}
+
+#[test]
 fn missing_required_keys_are_reported() {
     let p = problems("", &[]);
     for key in ["robot", "gripper", "tables", "cubes", "missions"] {
