@@ -53,6 +53,10 @@
 //! under `cubes.NAME` or `tables.NAME` with a new NAME adds that item (its other keys then take
 //! their defaults or are reported missing).
 
+// First, so that `section!` is in scope for the sections declared below.
+#[macro_use]
+mod section;
+
 mod error;
 mod keys;
 mod overrides;
@@ -109,110 +113,133 @@ pub struct Scene {
     pub source: Option<PathBuf>,
 }
 
-/// `[physics]`: fixed-step simulation parameters.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Physics {
-    /// Fixed time step; default 1/120 s. Must be in [1e-4, 0.02] ([`MIN_DT_S`], [`MAX_DT_S`]).
-    ///
-    /// The default and [`Physics::solver_iterations`] are the cheapest pair measured that
-    /// passes the quality suite's checks that any pair passes (`quality`; README,
-    /// Performance): at 1/240 s with 4 substeps, a 2 kg cube at pad friction 1.2 slipped at
-    /// 1.1 times Coulomb's bound, and 1/120 s with 4 or 6 substeps failed random scenes or the
-    /// same cube.
-    pub dt_s: f64,
-    /// Solver substeps per step (rapier's `num_solver_iterations`); default 8 (960 substeps
-    /// per second at the default step). Must be in 1..=1000.
-    pub solver_iterations: usize,
-    /// Contact softness natural frequency; default 120 Hz (stiffer than rapier's 30 Hz, which
-    /// lets a 20 N grasp sink 11 mm into the cube). Must be in (0, 1e4]
-    /// ([`MAX_CONTACT_FREQUENCY_HZ`]).
-    pub contact_natural_frequency_hz: f64,
-    /// Contact damping ratio; default 5.0 (rapier's default). Must be in (0, 1000]
-    /// ([`MAX_CONTACT_DAMPING_RATIO`]).
-    pub contact_damping_ratio: f64,
-    /// Gravity in the world frame; default [0, 0, -9.81] m/s². Each component must be within
-    /// ±1000 m/s² ([`MAX_GRAVITY_M_S2`]).
-    pub gravity_m_s2: [f64; 3],
-    /// Projected Gauss-Seidel sweeps per solver substep (rapier's
-    /// `num_internal_pgs_iterations`); default 1. Must be in 1..=100.
-    pub internal_pgs_iterations: usize,
-    /// Whether friction is also solved in the biased pass of each substep (rapier's
-    /// `friction_in_bias_pass`); default true (rapier's default is false).
-    ///
-    /// Why: rapier integrates positions with the velocities of the biased pass and then
-    /// removes the bias in a second pass. Without friction in the first pass, what a held
-    /// cube needs from friction beyond the last step's warm start (its weight as the lift
-    /// accelerates, the swing's inertia) is missing from the velocities that move it, so it
-    /// creeps down the pads: 1 kg cubes slipped out of a 20 N grasp (friction could hold
-    /// 32 N), and no grip up to 100 N carried them. With friction in both passes the
-    /// smallest grip that carries them is within 10 % of Coulomb's bound (README, Physics).
-    pub friction_in_bias_pass: bool,
-    /// Distance within which speculative contacts are made; default 0.01 m (rapier's 0.02 m
-    /// made empty contact rows for the open pads). Must be in (0, 0.1] m.
-    pub prediction_distance_m: f64,
-}
+/// The largest `physics.solver_iterations` accepted.
+const MAX_SOLVER_ITERATIONS: i64 = 1000;
+/// The largest `physics.internal_pgs_iterations` accepted.
+const MAX_PGS_ITERATIONS: i64 = 100;
 
-impl Default for Physics {
-    fn default() -> Self {
-        Self {
-            dt_s: 1.0 / 120.0,
-            solver_iterations: 8,
-            contact_natural_frequency_hz: 120.0,
-            contact_damping_ratio: 5.0,
-            gravity_m_s2: [0.0, 0.0, -9.81],
-            internal_pgs_iterations: 1,
-            friction_in_bias_pass: true,
-            prediction_distance_m: 0.01,
-        }
+section! {
+    /// `[physics]`: fixed-step simulation parameters.
+    pub struct Physics {
+        /// Fixed time step; default 1/120 s. Must be in [1e-4, 0.02] ([`MIN_DT_S`], [`MAX_DT_S`]).
+        ///
+        /// The default and [`Physics::solver_iterations`] are the cheapest pair measured that
+        /// passes the quality suite's checks that any pair passes (`quality`; README,
+        /// Performance): at 1/240 s with 4 substeps, a 2 kg cube at pad friction 1.2 slipped at
+        /// 1.1 times Coulomb's bound, and 1/120 s with 4 or 6 substeps failed random scenes or the
+        /// same cube.
+        pub dt_s: f64 = 1.0 / 120.0,
+        /// Solver substeps per step (rapier's `num_solver_iterations`); default 8 (960 substeps
+        /// per second at the default step). Must be in 1..=1000.
+        pub solver_iterations: usize = 8 => ranged(1, MAX_SOLVER_ITERATIONS),
+        /// Contact softness natural frequency; default 120 Hz (stiffer than rapier's 30 Hz, which
+        /// lets a 20 N grasp sink 11 mm into the cube). Must be in (0, 1e4]
+        /// ([`MAX_CONTACT_FREQUENCY_HZ`]).
+        pub contact_natural_frequency_hz: f64 = 120.0,
+        /// Contact damping ratio; default 5.0 (rapier's default). Must be in (0, 1000]
+        /// ([`MAX_CONTACT_DAMPING_RATIO`]).
+        pub contact_damping_ratio: f64 = 5.0,
+        /// Gravity in the world frame; default [0, 0, -9.81] m/s². Each component must be within
+        /// ±1000 m/s² ([`MAX_GRAVITY_M_S2`]).
+        pub gravity_m_s2: [f64; 3] = [0.0, 0.0, -9.81],
+        /// Projected Gauss-Seidel sweeps per solver substep (rapier's
+        /// `num_internal_pgs_iterations`); default 1. Must be in 1..=100.
+        pub internal_pgs_iterations: usize = 1 => ranged(1, MAX_PGS_ITERATIONS),
+        /// Whether friction is also solved in the biased pass of each substep (rapier's
+        /// `friction_in_bias_pass`); default true (rapier's default is false).
+        ///
+        /// Why: rapier integrates positions with the velocities of the biased pass and then
+        /// removes the bias in a second pass. Without friction in the first pass, what a held
+        /// cube needs from friction beyond the last step's warm start (its weight as the lift
+        /// accelerates, the swing's inertia) is missing from the velocities that move it, so it
+        /// creeps down the pads: 1 kg cubes slipped out of a 20 N grasp (friction could hold
+        /// 32 N), and no grip up to 100 N carried them. With friction in both passes the
+        /// smallest grip that carries them is within 10 % of Coulomb's bound (README, Physics).
+        pub friction_in_bias_pass: bool = true,
+        /// Distance within which speculative contacts are made; default 0.01 m (rapier's 0.02 m
+        /// made empty contact rows for the open pads). Must be in (0, 0.1] m.
+        pub prediction_distance_m: f64 = 0.01,
     }
+    // The order these keys have always been read in, which problems are reported in and an
+    // unknown key's message lists them in.
+    read_order(
+        solver_iterations,
+        internal_pgs_iterations,
+        dt_s,
+        friction_in_bias_pass,
+        prediction_distance_m,
+        contact_natural_frequency_hz,
+        contact_damping_ratio,
+        gravity_m_s2,
+    );
 }
 
 /// The arms `robot.model` may name: the Universal Robots CB3 and e-Series six-axis arms whose
 /// DH parameters the controller knows.
 pub const ROBOT_MODELS: [&str; 6] = ["ur3", "ur5", "ur10", "ur3e", "ur5e", "ur10e"];
 
-/// `[robot]`: the arm and where it stands.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Robot {
-    /// Which Universal Robots arm the URDF describes, for the controller's DH model: one of
-    /// [`ROBOT_MODELS`]; default `"ur5"`. The cell checks it against the URDF's own forward
-    /// kinematics when it is built, so a mismatch is an error rather than a wrong answer.
-    pub model: String,
-    /// The arm's URDF; required. A relative path in the file is resolved against the scene
-    /// file's folder, so the loaded value is absolute.
-    pub urdf: PathBuf,
-    /// World position of the URDF's root link (`base_link`); required. Must be on a table top.
-    pub base_position_m: [f64; 3],
-    /// Rotation of the base about world z; default 0 rad.
-    pub base_yaw_rad: f64,
-    /// Joint positions at the start, `shoulder_pan_joint` .. `wrist_3_joint`; required.
-    pub home_q_rad: [f64; 6],
-    /// Joint position-motor stiffness; default 1e4 N·m/rad. Must be in (0, 1e12]
-    /// ([`MAX_JOINT_GAIN`]).
-    pub joint_stiffness_nm_rad: f64,
-    /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad` · 10 kg·m²)
-    /// N·m·s/rad ([`Robot::default_damping_nms_rad`]; computed from the stiffness actually
-    /// loaded, overrides included). Must be in [0, 1e12] ([`MAX_JOINT_GAIN`]).
-    pub joint_damping_nms_rad: f64,
-    /// The arm link the gripper's root link is fixed to; default `"tool0"`.
-    /// (The tool centre point is [`Gripper::tcp_link`].)
-    pub flange_link: String,
-    /// Whether the arm's controller compensates the weight of the robot's own links; default
-    /// true, as a UR controller does (it knows its link masses). A carried cube's weight is
-    /// never compensated: it acts through the contacts and the joint servo holds it.
-    pub gravity_compensation: bool,
-    /// The protective stop: when a joint's measured torque departs from what the arm's model
-    /// expects (the held cube's weight through the arm, with the links' own weight
-    /// compensated) by more than this, the arm stops where it is and the task fails with
-    /// `protective_stop`, as a UR's does when it senses a collision in its joint currents.
-    /// Per joint, `shoulder_pan_joint` .. `wrist_3_joint`; default
-    /// [`Robot::DEFAULT_PROTECTIVE_STOP_TORQUE_NM`]. Each must be positive.
-    pub protective_stop_torque_nm: [f64; 6],
-    /// A joint farther than this from where it is commanded ... (`following_error_time_s`);
-    /// default 0.05 rad. Must be positive.
-    pub following_error_rad: f64,
-    /// ... for longer than this is `blocked`; default 0.5 s. Must be positive.
-    pub following_error_time_s: f64,
+section! {
+    /// `[robot]`: the arm and where it stands.
+    pub struct Robot {
+        /// Which Universal Robots arm the URDF describes, for the controller's DH model: one of
+        /// [`ROBOT_MODELS`]; default `"ur5"`. The cell checks it against the URDF's own forward
+        /// kinematics when it is built, so a mismatch is an error rather than a wrong answer.
+        pub model: String = "ur5".to_string(),
+        /// The arm's URDF; required. A relative path in the file is resolved against the scene
+        /// file's folder, so the loaded value is absolute.
+        pub urdf: PathBuf = PathBuf::new() => required,
+        /// World position of the URDF's root link (`base_link`); required. Must be on a table top.
+        pub base_position_m: [f64; 3] = [0.0; 3] => required,
+        /// Rotation of the base about world z; default 0 rad.
+        pub base_yaw_rad: f64 = 0.0,
+        /// Joint positions at the start, `shoulder_pan_joint` .. `wrist_3_joint`; required.
+        pub home_q_rad: [f64; 6] = [0.0; 6] => required,
+        /// Joint position-motor stiffness; default 1e4 N·m/rad. Must be in (0, 1e12]
+        /// ([`MAX_JOINT_GAIN`]).
+        pub joint_stiffness_nm_rad: f64 = Self::DEFAULT_JOINT_STIFFNESS_NM_RAD,
+        /// Joint position-motor damping; default 2·sqrt(`joint_stiffness_nm_rad` · 10 kg·m²)
+        /// N·m·s/rad ([`Robot::default_damping_nms_rad`]; computed from the stiffness actually
+        /// loaded, overrides included). Must be in [0, 1e12] ([`MAX_JOINT_GAIN`]).
+        pub joint_damping_nms_rad: f64 = Self::default_damping_nms_rad(joint_stiffness_nm_rad),
+        /// The arm link the gripper's root link is fixed to; default `"tool0"`.
+        /// (The tool centre point is [`Gripper::tcp_link`].)
+        pub flange_link: String = "tool0".to_string(),
+        /// Whether the arm's controller compensates the weight of the robot's own links; default
+        /// true, as a UR controller does (it knows its link masses). A carried cube's weight is
+        /// never compensated: it acts through the contacts and the joint servo holds it.
+        pub gravity_compensation: bool = true,
+        /// The protective stop: when a joint's measured torque departs from what the arm's model
+        /// expects (the held cube's weight through the arm, with the links' own weight
+        /// compensated) by more than this, the arm stops where it is and the task fails with
+        /// `protective_stop`, as a UR's does when it senses a collision in its joint currents.
+        /// Per joint, `shoulder_pan_joint` .. `wrist_3_joint`; default
+        /// [`Robot::DEFAULT_PROTECTIVE_STOP_TORQUE_NM`]. Each must be positive.
+        pub protective_stop_torque_nm: [f64; 6] = Self::DEFAULT_PROTECTIVE_STOP_TORQUE_NM,
+        /// A joint farther than this from where it is commanded ... (`following_error_time_s`);
+        /// default 0.05 rad. Must be positive.
+        pub following_error_rad: f64 = 0.05,
+        /// ... for longer than this is `blocked`; default 0.5 s. Must be positive.
+        pub following_error_time_s: f64 = 0.5,
+    }
+    /// The optional fields at their defaults; the required ones (`urdf`, `base_position_m`,
+    /// `home_q_rad`) empty or zero.
+    impl Default;
+    // The stiffness first, as it has always been read (problems are reported in this order and an
+    // unknown key's message lists the keys in it).
+    read_order(
+        joint_stiffness_nm_rad,
+        model,
+        urdf,
+        base_position_m,
+        base_yaw_rad,
+        home_q_rad,
+        joint_damping_nms_rad,
+        flange_link,
+        gravity_compensation,
+        protective_stop_torque_nm,
+        following_error_rad,
+        following_error_time_s,
+    );
 }
 
 impl Robot {
@@ -249,218 +276,149 @@ impl Robot {
     }
 }
 
-impl Default for Robot {
-    /// The optional fields at their defaults; the required ones (`urdf`, `base_position_m`,
-    /// `home_q_rad`) empty or zero.
-    fn default() -> Self {
-        Self {
-            model: "ur5".to_string(),
-            urdf: PathBuf::new(),
-            base_position_m: [0.0; 3],
-            base_yaw_rad: 0.0,
-            home_q_rad: [0.0; 6],
-            joint_stiffness_nm_rad: Self::DEFAULT_JOINT_STIFFNESS_NM_RAD,
-            joint_damping_nms_rad: Self::default_damping_nms_rad(
-                Self::DEFAULT_JOINT_STIFFNESS_NM_RAD,
-            ),
-            flange_link: "tool0".to_string(),
-            gravity_compensation: true,
-            protective_stop_torque_nm: Self::DEFAULT_PROTECTIVE_STOP_TORQUE_NM,
-            following_error_rad: 0.05,
-            following_error_time_s: 0.5,
-        }
+section! {
+    /// `[gripper]`: the two-finger gripper.
+    pub struct Gripper {
+        /// The gripper's URDF; required, resolved like [`Robot::urdf`].
+        pub urdf: PathBuf = PathBuf::new() => required,
+        /// Grip force limit; default 20 N (the RG2's nominal maximum is 40 N). Must be in
+        /// (0, 100] N ([`MAX_GRIP_FORCE_N`]).
+        pub force_n: f64 = 20.0,
+        /// Finger closing speed; default 0.05 m/s. Must be positive.
+        pub speed_m_s: f64 = 0.05,
+        /// Pad friction coefficient; default 0.8. Must be >= 0.
+        pub pad_friction: f64 = 0.8,
+        /// Width the fingers open to before a grasp; default 0.08 m. Must be positive and wider
+        /// than every cube a task moves.
+        pub open_width_m: f64 = 0.08,
+        /// The gripper link the tool centre point is fixed to; default `"rg2_tcp"`.
+        pub tcp_link: String = "rg2_tcp".to_string(),
+        /// The tool centre point's position in the frame of [`Gripper::tcp_link`] (same axes);
+        /// default `[0, 0, 0]` m: the TCP is the link's origin. For a URDF without a TCP link
+        /// (the vendor-style RG2 has none) it puts the TCP between the pads. Each component must
+        /// be within +-1 m ([`MAX_TCP_OFFSET_M`]).
+        pub tcp_offset_m: [f64; 3] = [0.0; 3],
+        /// The gripper links whose colliders are the pads: they get `pad_friction`, their contacts
+        /// with a cube are the grasp's, and the width is measured between them. Default empty:
+        /// chosen by the simulator (the moving links that keep their orientation over the stroke,
+        /// as a parallel gripper's fingertips do; every moving link if none does). Names must be
+        /// unique; the simulator checks that they are moving links of the gripper.
+        pub pad_links: Vec<String> = Vec::new(),
     }
-}
-
-/// `[gripper]`: the two-finger gripper.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Gripper {
-    /// The gripper's URDF; required, resolved like [`Robot::urdf`].
-    pub urdf: PathBuf,
-    /// Grip force limit; default 20 N (the RG2's nominal maximum is 40 N). Must be in
-    /// (0, 100] N ([`MAX_GRIP_FORCE_N`]).
-    pub force_n: f64,
-    /// Finger closing speed; default 0.05 m/s. Must be positive.
-    pub speed_m_s: f64,
-    /// Pad friction coefficient; default 0.8. Must be >= 0.
-    pub pad_friction: f64,
-    /// Width the fingers open to before a grasp; default 0.08 m. Must be positive and wider
-    /// than every cube a task moves.
-    pub open_width_m: f64,
-    /// The gripper link the tool centre point is fixed to; default `"rg2_tcp"`.
-    pub tcp_link: String,
-    /// The tool centre point's position in the frame of [`Gripper::tcp_link`] (same axes);
-    /// default `[0, 0, 0]` m: the TCP is the link's origin. For a URDF without a TCP link
-    /// (the vendor-style RG2 has none) it puts the TCP between the pads. Each component must
-    /// be within +-1 m ([`MAX_TCP_OFFSET_M`]).
-    pub tcp_offset_m: [f64; 3],
-    /// The gripper links whose colliders are the pads: they get `pad_friction`, their contacts
-    /// with a cube are the grasp's, and the width is measured between them. Default empty:
-    /// chosen by the simulator (the moving links that keep their orientation over the stroke,
-    /// as a parallel gripper's fingertips do; every moving link if none does). Names must be
-    /// unique; the simulator checks that they are moving links of the gripper.
-    pub pad_links: Vec<String>,
-}
-
-impl Default for Gripper {
     /// The optional fields at their defaults; `urdf` (required) empty.
-    fn default() -> Self {
-        Self {
-            urdf: PathBuf::new(),
-            force_n: 20.0,
-            speed_m_s: 0.05,
-            pad_friction: 0.8,
-            open_width_m: 0.08,
-            tcp_link: "rg2_tcp".to_string(),
-            tcp_offset_m: [0.0; 3],
-            pad_links: Vec::new(),
-        }
+    impl Default;
+}
+
+section! {
+    /// `[motion]`: speed limits and clearances for planned motions.
+    pub struct Motion {
+        /// Joint speed limit; default 0.5 rad/s. Must be positive.
+        pub joint_speed_rad_s: f64 = 0.5,
+        /// Joint acceleration limit; default 1.0 rad/s². Must be positive.
+        pub joint_accel_rad_s2: f64 = 1.0,
+        /// Tool speed limit on straight-line moves; default 0.1 m/s. Must be positive.
+        pub cartesian_speed_m_s: f64 = 0.1,
+        /// Pre-grasp and pre-place height above the grasp/place pose; default 0.10 m. Must be >= 0.
+        pub approach_height_m: f64 = 0.10,
+        /// Carry height above the highest thing passed over; default 0.10 m. Must be >= 0.
+        pub carry_clearance_m: f64 = 0.10,
+        /// Smallest distance a planned joint move keeps between the robot (or the cube it holds)
+        /// and anything else; default 0.01 m. Must be >= 0.
+        pub clearance_m: f64 = 0.01,
+        /// Smallest distance the straight lines near a cube (descend, lift, place, retreat) keep;
+        /// default 0.002 m. Must be >= 0.
+        pub approach_clearance_m: f64 = 0.002,
     }
 }
 
-/// `[motion]`: speed limits and clearances for planned motions.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Motion {
-    /// Joint speed limit; default 0.5 rad/s. Must be positive.
-    pub joint_speed_rad_s: f64,
-    /// Joint acceleration limit; default 1.0 rad/s². Must be positive.
-    pub joint_accel_rad_s2: f64,
-    /// Tool speed limit on straight-line moves; default 0.1 m/s. Must be positive.
-    pub cartesian_speed_m_s: f64,
-    /// Pre-grasp and pre-place height above the grasp/place pose; default 0.10 m. Must be >= 0.
-    pub approach_height_m: f64,
-    /// Carry height above the highest thing passed over; default 0.10 m. Must be >= 0.
-    pub carry_clearance_m: f64,
-    /// Smallest distance a planned joint move keeps between the robot (or the cube it holds)
-    /// and anything else; default 0.01 m. Must be >= 0.
-    pub clearance_m: f64,
-    /// Smallest distance the straight lines near a cube (descend, lift, place, retreat) keep;
-    /// default 0.002 m. Must be >= 0.
-    pub approach_clearance_m: f64,
-}
-
-impl Default for Motion {
-    fn default() -> Self {
-        Self {
-            joint_speed_rad_s: 0.5,
-            joint_accel_rad_s2: 1.0,
-            cartesian_speed_m_s: 0.1,
-            approach_height_m: 0.10,
-            carry_clearance_m: 0.10,
-            clearance_m: 0.01,
-            approach_clearance_m: 0.002,
-        }
+section! {
+    /// `[limits]`: how long a task or mission may take (simulated time).
+    pub struct Limits {
+        /// Per task; default 60 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]).
+        pub task_timeout_s: f64 = 60.0,
+        /// Per mission; default 400 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]): it bounds the
+        /// length of every run, settle included.
+        pub mission_timeout_s: f64 = 400.0,
     }
 }
 
-/// `[limits]`: how long a task or mission may take (simulated time).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Limits {
-    /// Per task; default 60 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]).
-    pub task_timeout_s: f64,
-    /// Per mission; default 400 s. Must be in (0, 3600] ([`MAX_TIMEOUT_S`]): it bounds the
-    /// length of every run, settle included.
-    pub mission_timeout_s: f64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            task_timeout_s: 60.0,
-            mission_timeout_s: 400.0,
-        }
+section! {
+    /// `[verdict]`: when a placed cube counts as placed.
+    pub struct VerdictRules {
+        /// Allowed horizontal distance from the target; default 0.005 m. Must be positive.
+        pub tolerance_xy_m: f64 = 0.005,
+        /// Allowed vertical distance from the target; default 0.003 m. Must be positive.
+        pub tolerance_z_m: f64 = 0.003,
+        /// Allowed tilt of the cube's z axis from world z; default 3 deg. Must be in (0, 90).
+        pub tilt_tolerance_deg: f64 = 3.0,
+        /// Time the cell is left alone before judging; default 2 s. Must be >= 0.
+        pub settle_s: f64 = 2.0,
+        /// A cube is at rest below this speed; default 0.002 m/s. Must be positive.
+        pub rest_speed_m_s: f64 = 0.002,
+        /// A cube not handled by a task may move at most this far; default 0.005 m. Must be
+        /// positive.
+        pub disturb_tolerance_m: f64 = 0.005,
     }
 }
 
-/// `[verdict]`: when a placed cube counts as placed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VerdictRules {
-    /// Allowed horizontal distance from the target; default 0.005 m. Must be positive.
-    pub tolerance_xy_m: f64,
-    /// Allowed vertical distance from the target; default 0.003 m. Must be positive.
-    pub tolerance_z_m: f64,
-    /// Allowed tilt of the cube's z axis from world z; default 3 deg. Must be in (0, 90).
-    pub tilt_tolerance_deg: f64,
-    /// Time the cell is left alone before judging; default 2 s. Must be >= 0.
-    pub settle_s: f64,
-    /// A cube is at rest below this speed; default 0.002 m/s. Must be positive.
-    pub rest_speed_m_s: f64,
-    /// A cube not handled by a task may move at most this far; default 0.005 m. Must be positive.
-    pub disturb_tolerance_m: f64,
-}
-
-impl Default for VerdictRules {
-    fn default() -> Self {
-        Self {
-            tolerance_xy_m: 0.005,
-            tolerance_z_m: 0.003,
-            tilt_tolerance_deg: 3.0,
-            settle_s: 2.0,
-            rest_speed_m_s: 0.002,
-            disturb_tolerance_m: 0.005,
-        }
+section! {
+    /// `[perception]`: noise added to the cube poses the controller is told.
+    pub struct Perception {
+        /// Standard deviation of the position noise in x and y; default 0 m. Must be >= 0.
+        pub position_noise_m: f64 = 0.0,
+        /// Standard deviation of the yaw noise; default 0 rad. Must be >= 0.
+        pub yaw_noise_rad: f64 = 0.0,
     }
 }
 
-/// `[perception]`: noise added to the cube poses the controller is told.
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
-pub struct Perception {
-    /// Standard deviation of the position noise in x and y; default 0 m. Must be >= 0.
-    pub position_noise_m: f64,
-    /// Standard deviation of the yaw noise; default 0 rad. Must be >= 0.
-    pub yaw_noise_rad: f64,
+section! {
+    /// `[perturb]`: random changes to the cubes' start poses (seeded by the runner).
+    pub struct Perturb {
+        /// Half-width of the uniform shift in x and y; default 0 m. Must be >= 0.
+        pub position_m: f64 = 0.0,
+        /// Half-width of the uniform yaw change; default 0 rad. Must be >= 0.
+        pub yaw_rad: f64 = 0.0,
+    }
 }
 
-/// `[perturb]`: random changes to the cubes' start poses (seeded by the runner).
-#[derive(Debug, Clone, PartialEq, Serialize, Default)]
-pub struct Perturb {
-    /// Half-width of the uniform shift in x and y; default 0 m. Must be >= 0.
-    pub position_m: f64,
-    /// Half-width of the uniform yaw change; default 0 rad. Must be >= 0.
-    pub yaw_rad: f64,
-}
-
-/// `[tables.NAME]`: a table, a solid block from the floor (z = 0) to its top, axis-aligned.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Table {
-    /// World x, y of the top's centre; required.
-    pub center_m: [f64; 2],
-    /// Height of the top; default 0.70 m. Must be positive.
-    pub top_z_m: f64,
-    /// Extent of the top in x and y; default [0.4, 0.4] m. Must be positive.
-    pub size_m: [f64; 2],
-    /// Friction coefficient of the top; default 0.5. Must be >= 0.
-    pub friction: f64,
-}
-
-impl Default for Table {
+section! {
+    /// `[tables.NAME]`: a table, a solid block from the floor (z = 0) to its top, axis-aligned.
+    pub struct Table {
+        /// World x, y of the top's centre; required.
+        pub center_m: [f64; 2] = [0.0, 0.0] => required,
+        /// Height of the top; default 0.70 m. Must be positive.
+        pub top_z_m: f64 = 0.70,
+        /// Extent of the top in x and y; default [0.4, 0.4] m. Must be positive.
+        pub size_m: [f64; 2] = [0.4, 0.4],
+        /// Friction coefficient of the top; default 0.5. Must be >= 0.
+        pub friction: f64 = 0.5,
+    }
     /// The optional fields at their defaults; `center_m` (required) at the origin.
-    fn default() -> Self {
-        Self {
-            center_m: [0.0, 0.0],
-            top_z_m: 0.70,
-            size_m: [0.4, 0.4],
-            friction: 0.5,
-        }
-    }
+    impl Default;
 }
 
-/// `[cubes.NAME]`: a cube, which must start resting on a table top.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Cube {
-    /// World position of the cube's centre at the start; required.
-    pub position_m: [f64; 3],
-    /// Rotation about world z at the start; default 0 rad.
-    pub yaw_rad: f64,
-    /// Edge length; default 0.05 m. Must be positive.
-    pub size_m: f64,
-    /// Mass; default 0.1 kg. Must be positive.
-    pub mass_kg: f64,
-    /// Friction coefficient against tables and other cubes; default 0.5. Must be >= 0.
-    pub friction: f64,
-    /// Display colour, each component in [0, 1]; default by name (`red`, `green`, `blue`),
-    /// grey for other names.
-    pub color_rgb: [f64; 3],
+section! {
+    /// `[cubes.NAME]`: a cube, which must start resting on a table top.
+    pub struct Cube {
+        /// World position of the cube's centre at the start; required.
+        pub position_m: [f64; 3] = [0.0; 3] => required,
+        /// Rotation about world z at the start; default 0 rad.
+        pub yaw_rad: f64 = 0.0,
+        /// Edge length; default 0.05 m. Must be positive.
+        pub size_m: f64 = 0.05,
+        /// Mass; default 0.1 kg. Must be positive.
+        pub mass_kg: f64 = 0.1,
+        /// Friction coefficient against tables and other cubes; default 0.5. Must be >= 0.
+        pub friction: f64 = 0.5,
+        /// Display colour, each component in [0, 1]; default by name (`red`, `green`, `blue`),
+        /// grey for other names.
+        pub color_rgb: [f64; 3] = Cube::default_color_rgb(name),
+    }
+    /// The optional fields at their defaults (grey); `position_m` (required) at the origin.
+    impl Default;
+    // The colour's default depends on the cube's name, which is the cube's key in `[cubes]`, not
+    // one of its fields: `read` takes it, and `Default` (no name) gives grey.
+    context(name: &str = "");
 }
 
 impl Cube {
@@ -471,20 +429,6 @@ impl Cube {
             "green" => [0.1, 0.7, 0.1],
             "blue" => [0.1, 0.2, 0.85],
             _ => [0.5, 0.5, 0.5],
-        }
-    }
-}
-
-impl Default for Cube {
-    /// The optional fields at their defaults (grey); `position_m` (required) at the origin.
-    fn default() -> Self {
-        Self {
-            position_m: [0.0; 3],
-            yaw_rad: 0.0,
-            size_m: 0.05,
-            mass_kg: 0.1,
-            friction: 0.5,
-            color_rgb: Self::default_color_rgb(""),
         }
     }
 }

@@ -4,6 +4,11 @@
 //! Where a value is wrong the scene gets a placeholder (the default, or zero for a required
 //! key) and the item is marked in [`Broken`], so that the semantic checks skip it rather than
 //! report follow-on noise.
+//!
+//! The flat sections (`[physics]`, `[robot]`, ..., `[cubes.NAME]`) read themselves: their
+//! `read` is written by `section!` (`section.rs`) from the one declaration of each field. This
+//! module has the structure around them (which sections, the named tables, the missions and
+//! their tasks) and what every reader uses: `Fields` and `FromToml`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
@@ -15,11 +20,6 @@ use crate::{
     Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
     Scene, Table, Task, VerdictRules,
 };
-
-/// The largest `physics.solver_iterations` accepted.
-pub(crate) const MAX_SOLVER_ITERATIONS: i64 = 1000;
-/// The largest `physics.internal_pgs_iterations` accepted.
-pub(crate) const MAX_PGS_ITERATIONS: i64 = 100;
 
 /// A scene read from TOML, and which of its parts could not be read.
 pub(crate) struct Parsed {
@@ -49,48 +49,48 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
 
     let physics = top
         .section("physics", false, out)
-        .map(|f| physics(f, out))
+        .map(|f| Physics::read(f, out))
         .unwrap_or_default();
 
     let before = out.len();
     let robot = top
         .section("robot", true, out)
-        .map(|f| robot(f, out))
+        .map(|f| Robot::read(f, out))
         .unwrap_or_default();
     broken.robot = out.len() > before;
 
     let before = out.len();
     let gripper = top
         .section("gripper", true, out)
-        .map(|f| gripper(f, out))
+        .map(|f| Gripper::read(f, out))
         .unwrap_or_default();
     broken.gripper = out.len() > before;
 
     let motion = top
         .section("motion", false, out)
-        .map(|f| motion(f, out))
+        .map(|f| Motion::read(f, out))
         .unwrap_or_default();
     let limits = top
         .section("limits", false, out)
-        .map(|f| limits(f, out))
+        .map(|f| Limits::read(f, out))
         .unwrap_or_default();
     let verdict = top
         .section("verdict", false, out)
-        .map(|f| verdict(f, out))
+        .map(|f| VerdictRules::read(f, out))
         .unwrap_or_default();
     let perception = top
         .section("perception", false, out)
-        .map(|f| perception(f, out))
+        .map(|f| Perception::read(f, out))
         .unwrap_or_default();
     let perturb = top
         .section("perturb", false, out)
-        .map(|f| perturb(f, out))
+        .map(|f| Perturb::read(f, out))
         .unwrap_or_default();
 
     let mut tables = BTreeMap::new();
     for (name, f) in top.map("tables", out) {
         let before = out.len();
-        tables.insert(name.clone(), table(f, out));
+        tables.insert(name.clone(), Table::read(f, out));
         if out.len() > before {
             broken.tables.insert(name);
         }
@@ -99,7 +99,7 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
     let mut cubes = BTreeMap::new();
     for (name, f) in top.map("cubes", out) {
         let before = out.len();
-        let cube = cube(f, &name, out);
+        let cube = Cube::read(f, &name, out);
         cubes.insert(name.clone(), cube);
         if out.len() > before {
             broken.cubes.insert(name);
@@ -132,162 +132,6 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
         },
         broken,
     }
-}
-
-fn physics(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Physics {
-    let d = Physics::default();
-    let solver_iterations = f
-        .ranged("solver_iterations", 1, MAX_SOLVER_ITERATIONS, out)
-        .unwrap_or(d.solver_iterations);
-    let internal_pgs_iterations = f
-        .ranged("internal_pgs_iterations", 1, MAX_PGS_ITERATIONS, out)
-        .unwrap_or(d.internal_pgs_iterations);
-    let physics = Physics {
-        dt_s: f.or("dt_s", d.dt_s, out),
-        solver_iterations,
-        internal_pgs_iterations,
-        friction_in_bias_pass: f.or("friction_in_bias_pass", d.friction_in_bias_pass, out),
-        prediction_distance_m: f.or("prediction_distance_m", d.prediction_distance_m, out),
-        contact_natural_frequency_hz: f.or(
-            "contact_natural_frequency_hz",
-            d.contact_natural_frequency_hz,
-            out,
-        ),
-        contact_damping_ratio: f.or("contact_damping_ratio", d.contact_damping_ratio, out),
-        gravity_m_s2: f.or("gravity_m_s2", d.gravity_m_s2, out),
-    };
-    f.finish(out);
-    physics
-}
-
-fn robot(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Robot {
-    let d = Robot::default();
-    let joint_stiffness_nm_rad = f.or("joint_stiffness_nm_rad", d.joint_stiffness_nm_rad, out);
-    let robot = Robot {
-        model: f.or("model", d.model, out),
-        urdf: f.required("urdf", out).unwrap_or_default(),
-        base_position_m: f
-            .required("base_position_m", out)
-            .unwrap_or(d.base_position_m),
-        base_yaw_rad: f.or("base_yaw_rad", d.base_yaw_rad, out),
-        home_q_rad: f.required("home_q_rad", out).unwrap_or(d.home_q_rad),
-        joint_stiffness_nm_rad,
-        joint_damping_nms_rad: f
-            .opt("joint_damping_nms_rad", out)
-            .unwrap_or_else(|| Robot::default_damping_nms_rad(joint_stiffness_nm_rad)),
-        flange_link: f.or("flange_link", d.flange_link, out),
-        gravity_compensation: f.or("gravity_compensation", d.gravity_compensation, out),
-        protective_stop_torque_nm: f.or(
-            "protective_stop_torque_nm",
-            d.protective_stop_torque_nm,
-            out,
-        ),
-        following_error_rad: f.or("following_error_rad", d.following_error_rad, out),
-        following_error_time_s: f.or("following_error_time_s", d.following_error_time_s, out),
-    };
-    f.finish(out);
-    robot
-}
-
-fn gripper(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Gripper {
-    let d = Gripper::default();
-    let gripper = Gripper {
-        urdf: f.required("urdf", out).unwrap_or_default(),
-        force_n: f.or("force_n", d.force_n, out),
-        speed_m_s: f.or("speed_m_s", d.speed_m_s, out),
-        pad_friction: f.or("pad_friction", d.pad_friction, out),
-        open_width_m: f.or("open_width_m", d.open_width_m, out),
-        tcp_link: f.or("tcp_link", d.tcp_link, out),
-        tcp_offset_m: f.or("tcp_offset_m", d.tcp_offset_m, out),
-        pad_links: f.or("pad_links", d.pad_links, out),
-    };
-    f.finish(out);
-    gripper
-}
-
-fn motion(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Motion {
-    let d = Motion::default();
-    let motion = Motion {
-        joint_speed_rad_s: f.or("joint_speed_rad_s", d.joint_speed_rad_s, out),
-        joint_accel_rad_s2: f.or("joint_accel_rad_s2", d.joint_accel_rad_s2, out),
-        cartesian_speed_m_s: f.or("cartesian_speed_m_s", d.cartesian_speed_m_s, out),
-        approach_height_m: f.or("approach_height_m", d.approach_height_m, out),
-        carry_clearance_m: f.or("carry_clearance_m", d.carry_clearance_m, out),
-        clearance_m: f.or("clearance_m", d.clearance_m, out),
-        approach_clearance_m: f.or("approach_clearance_m", d.approach_clearance_m, out),
-    };
-    f.finish(out);
-    motion
-}
-
-fn limits(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Limits {
-    let d = Limits::default();
-    let limits = Limits {
-        task_timeout_s: f.or("task_timeout_s", d.task_timeout_s, out),
-        mission_timeout_s: f.or("mission_timeout_s", d.mission_timeout_s, out),
-    };
-    f.finish(out);
-    limits
-}
-
-fn verdict(mut f: Fields<'_>, out: &mut Vec<Problem>) -> VerdictRules {
-    let d = VerdictRules::default();
-    let verdict = VerdictRules {
-        tolerance_xy_m: f.or("tolerance_xy_m", d.tolerance_xy_m, out),
-        tolerance_z_m: f.or("tolerance_z_m", d.tolerance_z_m, out),
-        tilt_tolerance_deg: f.or("tilt_tolerance_deg", d.tilt_tolerance_deg, out),
-        settle_s: f.or("settle_s", d.settle_s, out),
-        rest_speed_m_s: f.or("rest_speed_m_s", d.rest_speed_m_s, out),
-        disturb_tolerance_m: f.or("disturb_tolerance_m", d.disturb_tolerance_m, out),
-    };
-    f.finish(out);
-    verdict
-}
-
-fn perception(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Perception {
-    let d = Perception::default();
-    let perception = Perception {
-        position_noise_m: f.or("position_noise_m", d.position_noise_m, out),
-        yaw_noise_rad: f.or("yaw_noise_rad", d.yaw_noise_rad, out),
-    };
-    f.finish(out);
-    perception
-}
-
-fn perturb(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Perturb {
-    let d = Perturb::default();
-    let perturb = Perturb {
-        position_m: f.or("position_m", d.position_m, out),
-        yaw_rad: f.or("yaw_rad", d.yaw_rad, out),
-    };
-    f.finish(out);
-    perturb
-}
-
-fn table(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Table {
-    let d = Table::default();
-    let table = Table {
-        center_m: f.required("center_m", out).unwrap_or(d.center_m),
-        top_z_m: f.or("top_z_m", d.top_z_m, out),
-        size_m: f.or("size_m", d.size_m, out),
-        friction: f.or("friction", d.friction, out),
-    };
-    f.finish(out);
-    table
-}
-
-fn cube(mut f: Fields<'_>, name: &str, out: &mut Vec<Problem>) -> Cube {
-    let d = Cube::default();
-    let cube = Cube {
-        position_m: f.required("position_m", out).unwrap_or(d.position_m),
-        yaw_rad: f.or("yaw_rad", d.yaw_rad, out),
-        size_m: f.or("size_m", d.size_m, out),
-        mass_kg: f.or("mass_kg", d.mass_kg, out),
-        friction: f.or("friction", d.friction, out),
-        color_rgb: f.or("color_rgb", Cube::default_color_rgb(name), out),
-    };
-    f.finish(out);
-    cube
 }
 
 fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
@@ -566,7 +410,11 @@ impl<'t> Fields<'t> {
     }
 
     /// An optional value: `None` if absent or wrong (a problem is then pushed).
-    fn opt<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
+    pub(crate) fn opt<T: FromToml>(
+        &mut self,
+        key: &'static str,
+        out: &mut Vec<Problem>,
+    ) -> Option<T> {
         let value = self.raw(key)?;
         T::from_toml(value, &self.key_path(key), out)
     }
@@ -577,13 +425,17 @@ impl<'t> Fields<'t> {
     }
 
     /// A required value: `None` (with a problem pushed) if absent or wrong.
-    fn required<T: FromToml>(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Option<T> {
+    pub(crate) fn required<T: FromToml>(
+        &mut self,
+        key: &'static str,
+        out: &mut Vec<Problem>,
+    ) -> Option<T> {
         let value = self.value(key, true, out)?;
         T::from_toml(value, &self.key_path(key), out)
     }
 
     /// An integer in `min..=max`: `None` if absent or wrong (a problem is then pushed).
-    fn ranged<T: TryFrom<i64>>(
+    pub(crate) fn ranged<T: TryFrom<i64>>(
         &mut self,
         key: &'static str,
         min: i64,
@@ -691,7 +543,7 @@ impl<'t> Fields<'t> {
     }
 
     /// Reports every key of the table that the schema did not ask for.
-    fn finish(self, out: &mut Vec<Problem>) {
+    pub(crate) fn finish(self, out: &mut Vec<Problem>) {
         let Some(table) = self.table else {
             return;
         };
