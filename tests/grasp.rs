@@ -59,10 +59,15 @@ fn bound(mass: f64, mu: f64) -> f64 {
 }
 
 fn segregation_at(mass: f64, mu: f64, force: f64) -> RunReport {
+    segregation_with(mass, mu, force, &[])
+}
+
+fn segregation_with(mass: f64, mu: f64, force: f64, extra: &[&str]) -> RunReport {
     let mut list = vec![
         format!("gripper.pad_friction={mu}"),
         format!("gripper.force_n={force}"),
     ];
+    list.extend(extra.iter().map(|s| s.to_string()));
     for cube in ["red", "green", "blue"] {
         list.push(format!("cubes.{cube}.mass_kg={mass}"));
     }
@@ -95,6 +100,21 @@ fn the_smallest_grip_that_carries_is_within_10_percent_of_coulomb() {
             above.failure_kinds()
         );
     }
+}
+
+#[test]
+fn without_the_payload_feedforward_2_kg_slips_at_1_1_times_the_bound() {
+    // Why the controller feeds the gripped cube's weight forward: without it the servo's
+    // integral term takes the weight only once the lift has begun, the arm rocks as it takes
+    // the load, and a grip that friction says is 10 % more than enough lets the cube slip.
+    let b = bound(2.0, 0.8);
+    let without = segregation_with(2.0, 0.8, 1.1 * b, &["robot.payload_feedforward=false"]);
+    assert!(
+        without.failure_kinds().contains(&FailureKind::Slip),
+        "without the feed-forward 2 kg at 1.1 x {b:.2} N should slip: {:?}",
+        without.failure_kinds()
+    );
+    assert_eq!(segregation_at(2.0, 0.8, 1.1 * b).verdict, Verdict::Pass);
 }
 
 fn noisy(seed: u64, position_m: f64, yaw_rad: f64) -> RunReport {

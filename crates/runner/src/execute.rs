@@ -39,10 +39,11 @@ pub const ARRIVAL_TOLERANCE_RAD: f64 = 0.005;
 /// (0.1-0.2 s, `control::servo`), so the arm sagged and rocked while the load moved from the
 /// table to the pads. At 2 kg and pad friction 0.8 that rocking swung the pad normals between 9
 /// and 18 N, and the smallest grip that carried the segregation sequence was 13.3 % over
-/// Coulomb's bound (0.3 kg at 1.2: 12.1 %). With the weight fed forward while the cube still
-/// stands on the table, the pads take it over quasi-statically during the settle: 9.8 % and
-/// 6.2 % (README, Physics). The links' own weight is compensated in the plant; the feed-forward
-/// adds only the payload's.
+/// Coulomb's bound. With the weight fed forward while the cube still stands on the table, the
+/// pads take it over quasi-statically during the settle: 8.8 % (README, Physics;
+/// `tests/grasp.rs` runs that cell with and without). The links' own weight is compensated in
+/// the plant; the feed-forward adds only the payload's. `robot.payload_feedforward = false`
+/// turns it off.
 #[derive(Debug, Default, Clone, Copy)]
 struct Payload {
     mass_kg: f64,
@@ -599,8 +600,10 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.plant.command_gripper(&self.gripper);
         self.monitor.reset();
         self.wait_gripper(true, cube)?;
-        self.payload.mass_kg = self.scene.cubes.get(cube).map_or(0.0, |c| c.mass_kg);
-        self.payload.target = 1.0;
+        if self.scene.robot.payload_feedforward {
+            self.payload.mass_kg = self.scene.cubes.get(cube).map_or(0.0, |c| c.mass_kg);
+            self.payload.target = 1.0;
+        }
         let until = self.plant.time_s() + GRIP_SETTLE_S;
         while self.plant.time_s() < until {
             self.tick()?;

@@ -206,8 +206,16 @@ section! {
         pub flange_link: String = "tool0".to_string(),
         /// Whether the arm's controller compensates the weight of the robot's own links; default
         /// true, as a UR controller does (it knows its link masses). A carried cube's weight is
-        /// never compensated: it acts through the contacts and the joint servo holds it.
+        /// not part of it: it acts through the contacts, and the joint servo holds it (see
+        /// [`Robot::payload_feedforward`]).
         pub gravity_compensation: bool = true,
+        /// Whether the arm's controller feeds a gripped cube's weight (its `mass_kg`) forward to
+        /// the joint servo, ramped in while the grip settles and out from the release, as a UR
+        /// program sets its payload after a grip; default true. False: the servo's integral
+        /// term alone takes the weight, once the lift has begun, and the arm sags and rocks as
+        /// it does (2 kg cubes at pad friction 0.8 then need 1.13x Coulomb's bound instead of
+        /// 1.09x; README, Physics). The cube is carried by the pads' friction either way.
+        pub payload_feedforward: bool = true,
         /// The protective stop: when a joint's measured torque departs from what the arm's model
         /// expects (the held cube's weight through the arm, with the links' own weight
         /// compensated) by more than this, the arm stops where it is and the task fails with
@@ -236,6 +244,7 @@ section! {
         joint_damping_nms_rad,
         flange_link,
         gravity_compensation,
+        payload_feedforward,
         protective_stop_torque_nm,
         following_error_rad,
         following_error_time_s,

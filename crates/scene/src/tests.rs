@@ -345,7 +345,7 @@ fn keys_are_read_in_their_read_order() {
         "robot.warp",
         "unknown key (expected one of: joint_stiffness_nm_rad, model, urdf, base_position_m, \
          base_yaw_rad, home_q_rad, joint_damping_nms_rad, flange_link, gravity_compensation, \
-         protective_stop_torque_nm, following_error_rad, following_error_time_s)",
+         payload_feedforward, protective_stop_torque_nm, following_error_rad, following_error_time_s)",
     );
 }
 
