@@ -51,6 +51,16 @@ struct Payload {
     target: f64,
 }
 
+impl Payload {
+    /// Moves the level one step toward its target (the whole way in [`GRIP_SETTLE_S`]) and
+    /// returns the mass carried now, kg, as `mass * level`; `None` when there is none.
+    fn advance(&mut self, dt: f64) -> Option<f64> {
+        let rate = dt / GRIP_SETTLE_S;
+        self.level += (self.target - self.level).clamp(-rate, rate);
+        (self.level > 0.0 && self.mass_kg > 0.0).then_some(self.mass_kg * self.level)
+    }
+}
+
 /// A task stopped early: a failure to report, or an error that ends the run.
 pub(crate) enum Stop {
     Failed(Failure),
@@ -703,30 +713,20 @@ impl<'a, P: Plant> Exec<'a, P> {
     }
 
     /// The position offsets that make the joint motors carry the payload's weight: each
-    /// joint's share `-tau / k` of the torque the payload exerts (its weight at the TCP), times
-    /// the ramp level, which moves toward its target at `1 / GRIP_SETTLE_S` per second.
+    /// joint's share `-tau / k` of the torque the payload exerts (its weight at the TCP, at the
+    /// ramp's level).
     fn payload_feedforward(&mut self, q: &Joints, dt: f64) -> Joints {
-        let rate = dt / GRIP_SETTLE_S;
-        let p = &mut self.payload;
-        p.level += (p.target - p.level).clamp(-rate, rate);
-        if p.level <= 0.0 || p.mass_kg <= 0.0 {
+        let Some(scale) = self.payload.advance(dt) else {
             return [0.0; 6];
-        }
+        };
         let k = self.scene.robot.joint_stiffness_nm_rad;
         let tcp = self.world_from_tcp(q);
-        let g = Vector3::from(self.scene.physics.gravity_m_s2);
-        let weight = control::ContactForce {
-            link: String::new(),
-            finger: false,
-            frame: 6,
-            point_m: tcp.translation.vector.into(),
-            force_n: (g * self.payload.mass_kg * self.payload.level).into(),
-        };
-        let tau = Watch::contact_torques_nm(
+        let tau = Watch::load_torques_nm(
             self.planner.model,
             &self.planner.world_from_base,
             q,
-            &[weight],
+            &tcp.translation.vector,
+            &(self.watch.gravity * scale),
         );
         std::array::from_fn(|i| -tau[i] / k)
     }

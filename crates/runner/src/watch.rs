@@ -230,12 +230,30 @@ impl Watch {
         let (Some(held), Some(cube)) = (&self.held, world_from_cube) else {
             return [0.0; 6];
         };
+        Self::load_torques_nm(
+            model,
+            world_from_base,
+            q,
+            &cube.translation.vector,
+            &(self.gravity * held.mass_kg),
+        )
+    }
+
+    /// The torque a force `force_n` (world frame) at `point_m`, carried by the last link,
+    /// exerts on each joint, N·m: a payload's weight.
+    pub fn load_torques_nm(
+        model: &UrModel,
+        world_from_base: &Isometry3<f64>,
+        q: &Joints,
+        point_m: &Vector3<f64>,
+        force_n: &Vector3<f64>,
+    ) -> Joints {
         let force = control::ContactForce {
             link: String::new(),
             finger: false,
             frame: 6,
-            point_m: cube.translation.vector.into(),
-            force_n: (self.gravity * held.mass_kg).into(),
+            point_m: (*point_m).into(),
+            force_n: (*force_n).into(),
         };
         Self::contact_torques_nm(model, world_from_base, q, &[force])
     }
