@@ -16,12 +16,16 @@ use runner::{RunOptions, Verdict, run_mission};
 use scene::{Scene, ValidScene};
 use sim::{BuildOrder, Cell};
 
-/// In-hand poses agree within this, m. The issue asked for 0.1 mm; at the default settings the
-/// six orders give up to 0.15 mm against the first and 0.25 mm between any two (the quality
-/// suite's `body_order` reports that miss), and no setting measured reached 0.1 mm (README,
-/// Physics). What this pins is that the order no longer decides the grasp: with a motor on
-/// each finger one sleeping cube moved the cube 11 mm in the hand.
+/// In-hand poses agree within this at the default settings, m. The issue asked for 0.1 mm; at
+/// the default 8 substeps the six orders give up to 0.15 mm against the first and 0.25 mm
+/// between any two (the quality suite's `body_order` reports that miss). What this pins is
+/// that the order no longer decides the grasp: with a motor on each finger one sleeping cube
+/// moved the cube 11 mm in the hand.
 const AGREEMENT_M: f64 = 3e-4;
+
+/// The issue's bound, m, which 32 substeps per step meet (see
+/// `at_32_substeps_the_grasp_agrees_within_the_issues_bound`).
+const ISSUE_AGREEMENT_M: f64 = 1e-4;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
@@ -29,10 +33,12 @@ fn repo() -> PathBuf {
 
 /// The default cell with the red cube alone at the issue's spot, moved to the left table, and
 /// `bystanders` cubes resting on the right table (they fall asleep early).
-fn scene(bystanders: usize) -> ValidScene {
+/// `extra` are further `--set`s (physics settings).
+fn scene(bystanders: usize, extra: &[&str]) -> ValidScene {
     let mut sets = vec![
         "missions=[{ name = \"one\", tasks = [{ cube = \"red\", table = \"left\" }] }]".to_string(),
     ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
     let spots = [[0.45, -0.1], [0.55, 0.0], [0.45, 0.1]];
     for (i, [x, y]) in spots.iter().take(bystanders).enumerate() {
         sets.push(format!("cubes.s{i}.position_m=[{x}, {y}, 0.725]"));
@@ -55,8 +61,8 @@ struct Outcome {
     at_release: [f64; 3],
 }
 
-fn run(label: &str, bystanders: usize, order: BuildOrder) -> Outcome {
-    let scene = scene(bystanders);
+fn run(label: &str, bystanders: usize, order: BuildOrder, extra: &[&str]) -> Outcome {
+    let scene = scene(bystanders, extra);
     let mut cell = Cell::with_order(&scene, &order).expect("the cell builds");
     let model = UrModel::ur5().with_tool(cell.tool0_from_tcp());
     let report = run_mission(
@@ -86,22 +92,29 @@ fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
 }
 
-#[test]
-fn the_grasp_is_the_same_under_every_body_order() {
+/// The same grasp under the orders that 0-3 sleeping bystanders give, with the robot inserted
+/// first and with the cubes reversed; asserts the runs saw at least three distinct orders and
+/// that every in-hand pose, at the grip and at the release, is within `bound_m` of the first.
+fn agrees_under_every_order(extra: &[&str], bound_m: f64) {
     let mut outcomes = Vec::new();
     for k in 0..=3 {
-        outcomes.push(run(&format!("{k} sleeping"), k, BuildOrder::default()));
+        outcomes.push(run(
+            &format!("{k} sleeping"),
+            k,
+            BuildOrder::default(),
+            extra,
+        ));
     }
     let robot_first = BuildOrder {
         robot_first: true,
         cubes_reversed: false,
     };
-    outcomes.push(run("robot first, 3 sleeping", 3, robot_first));
+    outcomes.push(run("robot first, 3 sleeping", 3, robot_first, extra));
     let reversed = BuildOrder {
         robot_first: false,
         cubes_reversed: true,
     };
-    outcomes.push(run("cubes reversed, 3 sleeping", 3, reversed));
+    outcomes.push(run("cubes reversed, 3 sleeping", 3, reversed, extra));
 
     // The runs did see different orders (else this test would prove nothing).
     let mut orders: Vec<&Vec<String>> = outcomes.iter().map(|o| &o.order).collect();
@@ -126,16 +139,29 @@ fn the_grasp_is_the_same_under_every_body_order() {
             release * 1e3
         );
         assert!(
-            grip < AGREEMENT_M,
+            grip < bound_m,
             "{}: grip differs by {:.3} mm",
             o.label,
             grip * 1e3
         );
         assert!(
-            release < AGREEMENT_M,
+            release < bound_m,
             "{}: release differs by {:.3} mm",
             o.label,
             release * 1e3
         );
     }
+}
+
+#[test]
+fn the_grasp_is_the_same_under_every_body_order() {
+    agrees_under_every_order(&[], AGREEMENT_M);
+}
+
+/// What is left of the order's effect at the default settings is the solver's convergence
+/// within a substep: at 32 substeps per step (3840 per second) the six orders agree within
+/// the issue's 0.1 mm (the quality suite measured 0.065 mm between any two; README, Physics).
+#[test]
+fn at_32_substeps_the_grasp_agrees_within_the_issues_bound() {
+    agrees_under_every_order(&["physics.solver_iterations=32"], ISSUE_AGREEMENT_M);
 }
