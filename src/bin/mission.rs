@@ -433,7 +433,7 @@ fn print_table(out: &mut dyn Write, report: &RunReport) {
                 "  task {} {}: grip {} N = {:.1}x Coulomb's {:.2} N; pad friction used at most {}; in the hand it moved {:.2} mm, {:.2}°",
                 t.task,
                 t.cube,
-                g.force_n,
+                runner::short_number(g.force_n),
                 g.force_margin,
                 g.coulomb_bound_n,
                 used.join(" / "),

@@ -40,6 +40,7 @@ pub use perturb::{MAX_PERTURB_DRAWS, perturbed};
 pub use plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, TaskPlan};
 pub use report::{
     CubeResult, Failure, FailureKind, GraspReport, MissionReport, TaskReport, TaskStatus, Verdict,
+    short_number,
 };
 pub use watch::{DROP_THRESHOLD_M, RELEASE_FALL_TOLERANCE_M, SLIP_THRESHOLD_M};
 

@@ -231,3 +231,31 @@ pub struct MissionReport {
     /// Steps taken.
     pub steps: u64,
 }
+
+/// `x` with at most two decimals and no trailing zeros (20 -> "20", 9.530999 -> "9.53"), for
+/// scene values (a grip, a friction) in report lines: a random scene's grip is drawn, and
+/// printing its every digit hides the figure.
+pub fn short_number(x: f64) -> String {
+    let s = format!("{x:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".to_string()
+    } else {
+        s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_number;
+
+    #[test]
+    fn short_number_trims() {
+        assert_eq!(short_number(20.0), "20");
+        assert_eq!(short_number(9.530999285611525), "9.53");
+        assert_eq!(short_number(0.5), "0.5");
+        assert_eq!(short_number(0.8), "0.8");
+        assert_eq!(short_number(-0.001), "0");
+        assert_eq!(short_number(100.0), "100");
+    }
+}

@@ -356,8 +356,8 @@ impl Watch {
                 detail: format!(
                     "the cube moved {:.1} mm in the hand (grip {} N, pad friction {}, Coulomb's bound {:.2} N)",
                     moved * 1e3,
-                    self.force_n,
-                    self.pad_friction,
+                    crate::report::short_number(self.force_n),
+                    crate::report::short_number(self.pad_friction),
                     held.grasp.coulomb_bound_n
                 ),
             });
