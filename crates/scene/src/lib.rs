@@ -159,6 +159,19 @@ section! {
         /// Distance within which speculative contacts are made; default 0.01 m (rapier's 0.02 m
         /// made empty contact rows for the open pads). Must be in (0, 0.1] m.
         pub prediction_distance_m: f64 = 0.01,
+        /// Whether each pad-cube contact keeps its friction anchor from step to step (the
+        /// cube's pose in the pad's frame where the contact began), so that static friction
+        /// holds the cube there and not merely where the last step left it; default true.
+        ///
+        /// Why: rapier re-anchors a contact's friction at every narrow-phase update, and for a
+        /// pad-cube pair that is every step, so whatever tangential drift a step leaves is
+        /// forgiven: a cube held perfectly still crept 0.37 µm per step toward the palm, at any
+        /// grip, friction, gravity, pad size or servo stiffness, 0.2-1 mm per carry, and turned
+        /// up to 3.7° with the pads' friction wound up to 87 % of mu N. With the anchors kept the
+        /// friction is still bounded by mu N per contact, and a slip re-anchors (friction at
+        /// 95 % of mu N with 20 µm of drift, or 0.5 mm of drift: the sim crate's
+        /// `PAD_ANCHOR_STICK_M` and `PAD_ANCHOR_SLIP_M`; README, Physics).
+        pub pad_friction_anchors: bool = true,
     }
     // The order these keys have always been read in, which problems are reported in and an
     // unknown key's message lists them in.
@@ -168,6 +181,7 @@ section! {
         dt_s,
         friction_in_bias_pass,
         prediction_distance_m,
+        pad_friction_anchors,
         contact_natural_frequency_hz,
         contact_damping_ratio,
         gravity_m_s2,

@@ -396,17 +396,26 @@ fn joint_move_arrives_within_0_05_deg() {
 /// Grips the red cube on the table with `force_n`, lifts it 0.1 m straight up at 0.1 m/s
 /// (0.5 m/s² ramps), holds 1 s, and returns how far the cube moved in the hand, m.
 fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
+    slide_in_the_hand(force_n, &[], 0.0).0
+}
+
+/// Grips the red cube with `force_n`, lifts it 0.1 m, then holds the arm still for `hold_s`;
+/// returns how far the cube moved in the hand from the grip to the end of the lift, and from
+/// there to the end of the hold, m. `sets` are further scene overrides.
+fn slide_in_the_hand(force_n: f64, sets: &[&str], hold_s: f64) -> (f64, f64) {
     use control::CartesianMove;
     let base = default_scene(&[]);
     let probe = Cell::new(&base).expect("cell builds");
     let q = grasp_configuration(&base, &probe);
-    let scene = default_scene(&[q_override(&q), "gripper.open_width_m=0.06".into()]);
+    let mut overrides = vec![q_override(&q), "gripper.open_width_m=0.06".into()];
+    overrides.extend(sets.iter().map(|s| s.to_string()));
+    let scene = default_scene(&overrides);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let mut servo = JointServo::default();
     let dt = cell.dt_s();
-    let hold = |cell: &mut Cell, servo: &mut JointServo, seconds: f64| {
+    let hold = |cell: &mut Cell, servo: &mut JointServo, q: &[f64; 6], seconds: f64| {
         for _ in 0..(seconds / dt).round() as usize {
-            let command = servo.hold(&q, &Plant::arm_q(cell), dt);
+            let command = servo.hold(q, &Plant::arm_q(cell), dt);
             Plant::command_arm(cell, &command);
             Plant::step(cell).expect("stable");
         }
@@ -416,7 +425,7 @@ fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
         force_n,
         speed_m_s: 0.05,
     });
-    hold(&mut cell, &mut servo, 1.0);
+    hold(&mut cell, &mut servo, &q, 1.0);
     let in_hand = |cell: &Cell| {
         cell.world_from_tcp().inverse() * cell.cube_pose("red").expect("the red cube")
     };
@@ -426,7 +435,30 @@ fn slide_in_the_hand_during_a_lift(force_n: f64) -> f64 {
     goal.translation.vector.z += 0.1;
     let lift = CartesianMove::plan(&model, q, goal, 0.1, 0.5).expect("plans");
     follow(&mut cell, &mut servo, &lift, 1.0, |_, _| {});
-    (in_hand(&cell).translation.vector - gripped.translation.vector).norm()
+    let lifted = in_hand(&cell);
+    let q_lifted = lift.sample(lift.duration_s()).q;
+    hold(&mut cell, &mut servo, &q_lifted, hold_s);
+    (
+        (lifted.translation.vector - gripped.translation.vector).norm(),
+        (in_hand(&cell).translation.vector - lifted.translation.vector).norm(),
+    )
+}
+
+/// A held cube stays where the grip put it while the arm stands still: 10 s at 20 N move it
+/// under 10 µm in the hand. Without the pad friction anchors it creeps toward the palm,
+/// 0.37 µm per step (0.47 mm here), which is what the anchors are for; the second half shows
+/// this test can fail.
+#[test]
+fn a_cube_held_still_stays_still_in_the_hand() {
+    let (_, anchored) = slide_in_the_hand(20.0, &[], 10.0);
+    let (_, loose) = slide_in_the_hand(20.0, &["physics.pad_friction_anchors=false"], 10.0);
+    eprintln!(
+        "10 s hold: {:.1} µm with the anchors, {:.1} µm without",
+        anchored * 1e6,
+        loose * 1e6
+    );
+    assert!(anchored < 1e-5, "moved {:.1} µm", anchored * 1e6);
+    assert!(loose > 1e-4, "without anchors only {:.1} µm", loose * 1e6);
 }
 
 /// Friction, not the solver, decides whether a lifted cube stays in the hand. Coulomb's bound

@@ -10,7 +10,7 @@ use rapier3d::prelude::*;
 use scene::Scene;
 
 use super::arm::Arm;
-use super::friction::{Material, Materials, ROBOT_FRICTION};
+use super::friction::{Material, Materials, PadAnchors, ROBOT_FRICTION};
 use super::gripper::{self, Gripper};
 use super::joint::JointRef;
 use super::robot::{LoadedRobot, RobotCollider, RobotUrdfs};
@@ -283,6 +283,10 @@ impl Cell {
             materials: Materials {
                 pad_friction: scene.gripper.pad_friction,
                 cube_friction: scene.cubes.values().map(|c| c.friction).collect(),
+                anchors: scene
+                    .physics
+                    .pad_friction_anchors
+                    .then(|| PadAnchors::new(scene.physics.dt_s)),
             },
             step: 0,
             arm: Arm::new(arm_joints, &urdfs.arm_chain, &scene.robot),

@@ -133,6 +133,9 @@ impl Cell {
         self.gripper
             .apply_servo(&mut self.world.multibody_joints, dt);
         self.arm.arm_limits_near(&mut self.world.multibody_joints);
+        if let Some(anchors) = &mut self.materials.anchors {
+            anchors.step = self.step;
+        }
         self.world.step_with_events(&self.materials, &());
         self.step += 1;
         self.check_state()
