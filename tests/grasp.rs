@@ -102,19 +102,48 @@ fn the_smallest_grip_that_carries_is_within_10_percent_of_coulomb() {
     }
 }
 
+/// The highest friction utilisation |f_t| / (mu f_n) of any pad in any task of `report`.
+fn peak_utilisation(report: &RunReport) -> f64 {
+    report
+        .missions
+        .iter()
+        .flat_map(|m| &m.tasks)
+        .filter_map(|t| t.grasp.as_ref())
+        .flat_map(|g| g.peak_friction_utilisation.iter().copied())
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn without_the_payload_feedforward_2_kg_slips_at_1_1_times_the_bound() {
+fn the_payload_feedforward_keeps_the_pads_off_the_cone_as_they_take_the_load() {
     // Why the controller feeds the gripped cube's weight forward: without it the servo's
-    // integral term takes the weight only once the lift has begun, the arm rocks as it takes
-    // the load, and a grip that friction says is 10 % more than enough lets the cube slip.
+    // integral term takes the weight only once the lift has begun, and the arm rocks as it
+    // takes the load. Before the pad friction anchors that let a 2 kg cube slip at 1.1x the
+    // bound; with them it is carried either way, and what the feed-forward still buys is
+    // margin: the pads' peak friction stays near the lift's own demand (1 / 1.1 = 91 % of
+    // mu N; measured 90-94 %), where without it they come nearer the cone (95-96 %).
     let b = bound(2.0, 0.8);
+    let with = segregation_at(2.0, 0.8, 1.1 * b);
     let without = segregation_with(2.0, 0.8, 1.1 * b, &["robot.payload_feedforward=false"]);
-    assert!(
-        without.failure_kinds().contains(&FailureKind::Slip),
-        "without the feed-forward 2 kg at 1.1 x {b:.2} N should slip: {:?}",
+    assert_eq!(with.verdict, Verdict::Pass, "{:?}", with.failure_kinds());
+    assert_eq!(
+        without.verdict,
+        Verdict::Pass,
+        "{:?}",
         without.failure_kinds()
     );
-    assert_eq!(segregation_at(2.0, 0.8, 1.1 * b).verdict, Verdict::Pass);
+    let (with, without) = (peak_utilisation(&with), peak_utilisation(&without));
+    eprintln!(
+        "2 kg at 1.1x: peak utilisation {:.1} % with the feed-forward, {:.1} % without",
+        with * 100.0,
+        without * 100.0
+    );
+    assert!(with < 0.95, "with the feed-forward {:.1} %", with * 100.0);
+    assert!(
+        without > with,
+        "without {:.1} %, with {:.1} %",
+        without * 100.0,
+        with * 100.0
+    );
 }
 
 fn noisy(seed: u64, position_m: f64, yaw_rad: f64) -> RunReport {

@@ -16,16 +16,11 @@ use runner::{RunOptions, Verdict, run_mission};
 use scene::{Scene, ValidScene};
 use sim::{BuildOrder, Cell};
 
-/// In-hand poses agree within this at the default settings, m. The issue asked for 0.1 mm; at
-/// the default 8 substeps the six orders give up to 0.15 mm against the first and 0.25 mm
-/// between any two (the quality suite's `body_order` reports that miss). What this pins is
-/// that the order no longer decides the grasp: with a motor on each finger one sleeping cube
-/// moved the cube 11 mm in the hand.
-const AGREEMENT_M: f64 = 3e-4;
-
-/// The issue's bound, m, which 32 substeps per step meet (see
-/// `at_32_substeps_the_grasp_agrees_within_the_issues_bound`).
-const ISSUE_AGREEMENT_M: f64 = 1e-4;
+/// In-hand poses agree within this, m: the issue's bound. With the pad friction anchors the
+/// six orders agree within 0.003 mm; without them, at the default 8 substeps, they differed
+/// by up to 0.15 mm against the first (and with a motor on each finger one sleeping cube
+/// moved the cube 11 mm in the hand).
+const AGREEMENT_M: f64 = 1e-4;
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
@@ -156,12 +151,4 @@ fn agrees_under_every_order(extra: &[&str], bound_m: f64) {
 #[test]
 fn the_grasp_is_the_same_under_every_body_order() {
     agrees_under_every_order(&[], AGREEMENT_M);
-}
-
-/// What is left of the order's effect at the default settings is the solver's convergence
-/// within a substep: at 32 substeps per step (3840 per second) the six orders agree within
-/// the issue's 0.1 mm (the quality suite measured 0.065 mm between any two; README, Physics).
-#[test]
-fn at_32_substeps_the_grasp_agrees_within_the_issues_bound() {
-    agrees_under_every_order(&["physics.solver_iterations=32"], ISSUE_AGREEMENT_M);
 }

@@ -223,21 +223,36 @@ fn stack_offset_top_cube_falls_off_and_the_report_says_so() {
 }
 
 #[test]
-fn stack_drop_from_15_cm_lands_millimetres_off_and_the_stack_stands() {
+fn stack_drop_from_15_cm_knocks_the_stack_and_it_stands() {
     let run = mission(&["--scene", "scenes/stack-drop.toml"]);
     assert!(run.code == 0 || run.code == 1, "{}", run.stderr);
     let report = run.report.expect("report");
     let kinds = failure_kinds(&report);
-    // Released 15 cm up, each cube lands a few millimetres off centre: far worse than a cube
-    // set down (0.3 mm), but nothing is knocked off or over.
+    // Released 15 cm up, each cube lands on the stack and knocks the cube beneath millimetres
+    // off: far worse than a cube set down (0.3 mm). The knock is charged as `misplaced` or,
+    // when it comes while the dropped cube is let go, `disturbed` (the mission then stops, the
+    // next cube `not_attempted`; a cube landing on a shoved one also falls a little farther,
+    // `drop`), but nothing is knocked off or over.
     for k in &kinds {
-        assert!(k == "misplaced", "only misplacement, got {kinds:?}");
+        assert!(
+            ["misplaced", "disturbed", "drop", "not_attempted"].contains(&k.as_str()),
+            "only knocks, got {kinds:?}"
+        );
     }
+    assert!(
+        kinds.iter().any(|k| k == "misplaced" || k == "disturbed"),
+        "a 15 cm drop knocks the stack, got {kinds:?}"
+    );
     let stacking = &report["missions"][0];
     assert_eq!(stacking["name"], "stacking");
-    let worst = stacking["cubes"]
+    let attempted: Vec<_> = stacking["cubes"]
         .as_array()
         .expect("cubes")
+        .iter()
+        .filter(|c| c["attempted"].as_bool().expect("attempted"))
+        .collect();
+    assert!(attempted.len() >= 2, "{attempted:?}");
+    let worst = attempted
         .iter()
         .map(|c| c["error_xy_m"].as_f64().expect("error"))
         .fold(0.0, f64::max);
@@ -246,7 +261,7 @@ fn stack_drop_from_15_cm_lands_millimetres_off_and_the_stack_stands() {
         "a dropped stack lands 2-30 mm off, worst {:.2} mm",
         worst * 1e3
     );
-    for c in stacking["cubes"].as_array().expect("cubes") {
+    for c in &attempted {
         assert!(c["tilt_deg"].as_f64().expect("tilt") < 3.0, "{c}");
         assert!(c["error_z_m"].as_f64().expect("z").abs() < 0.003, "{c}");
     }

@@ -17,22 +17,55 @@ fn cell() -> ValidScene {
     Scene::load(&path, &[]).expect("the default scene loads")
 }
 
+/// In-hand motion bounds at a grip of at least 1.5x Coulomb's bound (the grasp issue's).
+const IN_HAND_M: f64 = 5e-4;
+const IN_HAND_DEG: f64 = 0.5;
+
+/// Every scene passes, and every grasp at 1.5x Coulomb or more moves the cube under 0.5 mm
+/// and 0.5° in the hand from the grip to the release (without the pad friction anchors the
+/// worst of these 40 scenes' grasps moved 1.17 mm and 3.75°).
 #[test]
-fn forty_random_scenes_pass() {
+fn forty_random_scenes_pass_and_hold_their_cubes_still() {
     let base = cell();
     let spec = scene::random::RandomSpec::default();
     let mut failed = Vec::new();
+    let mut moved = Vec::new();
+    let mut worst: (f64, f64) = (0.0, 0.0);
     for seed in 0..SCENES {
         let s = scene::random::generate(&base, &spec, seed).expect("a scene");
         let r = run_scene(&s, seed).expect("it runs");
         if r.verdict != Verdict::Pass {
             failed.push((seed, r.failure_kinds()));
         }
+        for m in &r.missions {
+            for t in &m.tasks {
+                let Some(g) = &t.grasp else { continue };
+                if g.force_margin < 1.5 {
+                    continue;
+                }
+                worst = (
+                    worst.0.max(g.in_hand_slip_m),
+                    worst.1.max(g.in_hand_rotation_deg),
+                );
+                if g.in_hand_slip_m >= IN_HAND_M || g.in_hand_rotation_deg >= IN_HAND_DEG {
+                    moved.push((seed, t.task, g.in_hand_slip_m, g.in_hand_rotation_deg));
+                }
+            }
+        }
     }
+    eprintln!(
+        "worst in-hand motion: {:.3} mm, {:.3}°",
+        worst.0 * 1e3,
+        worst.1
+    );
     assert!(
         failed.is_empty(),
         "{} of {SCENES} failed: {failed:?}",
         failed.len()
+    );
+    assert!(
+        moved.is_empty(),
+        "moved in the hand (seed, task, m, deg): {moved:?}"
     );
 }
 

@@ -17,8 +17,9 @@
 //!   robot inserted first, the cubes inserted in reverse) puts the cube in the same place in
 //!   the hand within 0.1 mm;
 //! - `stack_offset`: the cube released 3 cm off the stack falls off (`fell_off`), the others
-//!   stay placed; `stack_drop`: cubes dropped 15 cm land on the stack upright (at most
-//!   `misplaced`);
+//!   stay placed; `stack_drop`: cubes dropped 15 cm knock the stack (the run fails as
+//!   `misplaced` or `disturbed`, with at most `drop` and `not_attempted` beside them) and every
+//!   cube dropped lands on its level upright;
 //! - `random`: at least 99.5 % of the random scenes pass (seeds 0..N of `scene::random`'s
 //!   default distribution);
 //! - `determinism`: the default scene twice gives the same state hash.
@@ -212,14 +213,23 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
         ratio: if offset_ok { 0.0 } else { f64::INFINITY },
     });
     let drop = run_scene(&load(options, "stack-drop.toml", &[])?, 0)?;
-    let stands = drop
-        .failure_kinds()
+    // What the physics decides about a 15 cm drop onto a 5 cm cube is chaotic in its details:
+    // the knock is charged to the cube beneath as `misplaced` when it shows at the end, as
+    // `disturbed` when it moves that cube past its tolerance while the dropped one is let go
+    // (then the mission stops there, and the next cube is `not_attempted`), and a dropped cube
+    // that lands on a shoved cube falls a few millimetres farther (`drop`). What must hold:
+    // the drops knock the stack, and nothing falls off it or over.
+    use FailureKind::{Disturbed, Drop, Misplaced, NotAttempted};
+    let kinds = drop.failure_kinds();
+    let stands = kinds
         .iter()
-        .all(|k| *k == FailureKind::Misplaced)
+        .all(|k| matches!(k, Misplaced | Disturbed | Drop | NotAttempted))
+        && kinds.iter().any(|k| matches!(k, Misplaced | Disturbed))
         && drop
             .missions
             .iter()
             .flat_map(|m| &m.cubes)
+            .filter(|c| c.attempted)
             .all(|c| c.tilt_deg < 3.0 && c.error_z_m.abs() < 0.003);
     checks.push(Check {
         name: "stack_drop".into(),
@@ -229,7 +239,8 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
             drop.failure_kinds(),
             worst_xy(&drop) * 1e3
         ),
-        bound: "lands on the stack upright (at most misplaced)".into(),
+        bound: "knocks the stack (misplaced or disturbed), each dropped cube upright on its level"
+            .into(),
         ratio: if stands { 0.0 } else { f64::INFINITY },
     });
 
