@@ -2,6 +2,11 @@
 # The project's test command: installs what the tests need beyond Rust (headless Chromium
 # and a TrueType font, for the replay and plot tests), then runs the whole test suite.
 # Extra arguments go to `cargo test`.
+#
+# The suite builds in the release profile: that is the profile `cargo run --release --bin mission`
+# (the README's first command) has already built, so only the test binaries are new. In the dev
+# profile the workspace's dependencies would be built a second time (minutes on 2 cores), and
+# the physics runs slower there anyway.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,4 +24,4 @@ if need_chromium || need_font; then
   fi
 fi
 
-exec cargo test --workspace --locked "$@"
+exec cargo test --workspace --release --locked "$@"
