@@ -3,6 +3,9 @@
 //! only; only the crates the table allows depend on or name rapier3d, rapier3d-urdf, parry3d
 //! and urdf-rs. Change the table and the code together.
 
+#[path = "architecture/tidy.rs"]
+mod tidy;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -186,11 +189,8 @@ fn only_the_allowed_crates_name_the_simulator() {
         let mut files = Vec::new();
         sources(&c.dir, c.dir == repo(), &mut files);
         assert!(!files.is_empty(), "no sources found for {}", c.name);
-        // This file names them to look for them.
-        for file in files
-            .into_iter()
-            .filter(|f| !f.ends_with("tests/architecture.rs"))
-        {
+        // This file names them to look for them (`file!()`, wherever the test lives).
+        for file in files.into_iter().filter(|f| !f.ends_with(file!())) {
             let source = std::fs::read_to_string(&file).unwrap_or_default();
             for (dep, path) in RESTRICTED {
                 let named = source.lines().any(|l| {
