@@ -100,6 +100,12 @@ impl World {
         }
     }
 
+    /// Takes cube `name` out: the cube in the hand is carried, not an obstacle.
+    pub fn remove_cube(&mut self, name: &str) {
+        self.obstacles
+            .retain(|o| o.body != BodyRef::Cube(name.to_string()));
+    }
+
     /// Moves (or adds) cube `name` to `pose`.
     pub fn set_cube(&mut self, scene: &Scene, name: &str, pose: Isometry3<f64>) {
         let body = BodyRef::Cube(name.to_string());

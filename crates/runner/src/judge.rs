@@ -6,8 +6,9 @@ use control::Plant;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use scene::{Mission, Scene};
 
-use crate::plan::place_target;
-use crate::report::{CubeResult, Failure, FailureKind, TaskReport, TaskStatus};
+use crate::failure::FailureKind;
+use crate::report::{CubeResult, Failure, TaskReport, TaskStatus};
+use crate::support::place_target;
 
 /// Judges every cube of `scene` as it stands in `plant`: a cube a task moved against the
 /// target of its last task (a stacked cube's target is the top of the cube beneath, where

@@ -19,10 +19,12 @@
 
 mod clearance;
 mod execute;
+mod failure;
 mod judge;
 mod perturb;
 pub mod plan;
 mod report;
+mod support;
 mod watch;
 
 use std::collections::BTreeMap;
@@ -35,12 +37,12 @@ use scene::{Mission, Scene, ValidScene};
 use crate::execute::{Exec, Stop};
 
 pub use execute::{ARRIVAL_TOLERANCE_RAD, GRIP_SETTLE_S, GRIPPER_TIMEOUT_S, MOVE_SETTLE_S};
+pub use failure::FailureKind;
 pub use judge::tilt_deg;
 pub use perturb::{MAX_PERTURB_DRAWS, perturbed};
 pub use plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, TaskPlan};
 pub use report::{
-    CubeResult, Failure, FailureKind, GraspReport, MissionReport, TaskReport, TaskStatus, Verdict,
-    short_number,
+    CubeResult, Failure, GraspReport, MissionReport, TaskReport, TaskStatus, Verdict, short_number,
 };
 pub use watch::{DROP_THRESHOLD_M, RELEASE_FALL_TOLERANCE_M, SLIP_THRESHOLD_M};
 

@@ -14,8 +14,9 @@ use kinematics::UrModel;
 use nalgebra::{Isometry3, Vector3};
 use scene::Scene;
 
+use crate::failure::FailureKind;
 use crate::plan::Phase;
-use crate::report::{FailureKind, GraspReport};
+use crate::report::{GraspReport, short_number};
 
 /// A held cube that moved more than this relative to the TCP has slipped, m.
 pub const SLIP_THRESHOLD_M: f64 = 0.005;
@@ -356,8 +357,8 @@ impl Watch {
                 detail: format!(
                     "the cube moved {:.1} mm in the hand (grip {} N, pad friction {}, Coulomb's bound {:.2} N)",
                     moved * 1e3,
-                    crate::report::short_number(self.force_n),
-                    crate::report::short_number(self.pad_friction),
+                    short_number(self.force_n),
+                    short_number(self.pad_friction),
                     held.grasp.coulomb_bound_n
                 ),
             });

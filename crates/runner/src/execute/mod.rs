@@ -1,5 +1,7 @@
 //! Execution: a task's plan driven through the servo on the plant, step by step, with the
-//! watch after every step, and the in-hand re-measurements that refine the place.
+//! watch after every step, and the in-hand re-measurements that refine the place (`replan`).
+
+mod replan;
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -8,16 +10,15 @@ use control::{
     GripperMonitorOptions, JointMove, JointSample, JointServo, JointSpeedLimits, Perception,
     PerceptionOptions, Plant, PlantError, Trajectory,
 };
-use geometry::Solid;
 use kinematics::{Joints, UrModel};
 use nalgebra::{Isometry3, Vector3};
-use scene::{Place, Scene, Task};
+use scene::{Scene, Task};
 
-use crate::clearance::{Allowed, Carried, RobotGeometry, World, cube_shape};
-use crate::plan::{
-    CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planned, Planner, place_target, yaw_of,
-};
-use crate::report::{Failure, FailureKind, GraspReport, TaskReport, TaskStatus};
+use crate::clearance::RobotGeometry;
+use crate::failure::FailureKind;
+use crate::plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planner};
+use crate::report::{Failure, GraspReport, TaskReport, TaskStatus};
+use crate::support::{support_of, target_support};
 use crate::watch::{Finding, Held, Released, Watch};
 use crate::{MissionError, RunOptions};
 
@@ -268,7 +269,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.task_cube = Some(name.to_string());
         self.watch.watched = self.cube_poses();
         self.watch.place_support = None;
-        self.start_support = crate::plan::support_of(self.scene, &self.watch.watched, name);
+        self.start_support = support_of(self.scene, &self.watch.watched, name);
         let seen = self.observed_poses()?;
         let planned = self
             .planner
@@ -409,131 +410,6 @@ impl<'a, P: Plant> Exec<'a, P> {
             expected_fall_m: PLACE_GAP_M + task.release_height_m,
             reported: false,
         });
-    }
-
-    /// Re-plans the carry and the place with the cube as perception sees it in the hand now,
-    /// keeping the planned yaw and branch where they are still clear.
-    fn replan_place(
-        &mut self,
-        task: &Task,
-        planned: &Planned,
-    ) -> Result<crate::plan::PlacePlan, Stop> {
-        let name = task.cube.as_str();
-        let in_hand = self.observe(name)?;
-        let tcp_from_cube = self.world_from_tcp(&self.plant.arm_q()).inverse() * in_hand;
-        let mut seen = self.observed_poses()?;
-        seen.insert(name.to_string(), in_hand);
-        let target = place_target(self.scene, task, &seen);
-        let mut world = World::new(self.scene, &seen, self.planner.uncertainty_m);
-        world
-            .obstacles
-            .retain(|o| o.body != BodyRef::Cube(name.to_string()));
-        let (support, yaws) = self.place_yaws(task, planned, &seen, &tcp_from_cube, target);
-        self.planner
-            .plan_place(
-                &world,
-                name,
-                &tcp_from_cube,
-                &self.hold.q,
-                target,
-                &support,
-                &yaws,
-                task.release_height_m,
-                planned.pick.carry_z_m,
-                Some((planned.place.place_yaw_rad, planned.place.branch)),
-            )
-            .map_err(|e| self.plan_failed(e, name))
-    }
-
-    fn place_yaws(
-        &self,
-        task: &Task,
-        planned: &Planned,
-        seen: &BTreeMap<String, Isometry3<f64>>,
-        tcp_from_cube: &Isometry3<f64>,
-        target: Vector3<f64>,
-    ) -> (BodyRef, Vec<f64>) {
-        let support = target_support(task);
-        let support_yaw = match &task.place {
-            Place::OnCube { on } => seen.get(on).map(|p| yaw_of(&p.rotation)),
-            Place::Table { .. } => None,
-        };
-        let mut pick = planned.pick.clone();
-        pick.tcp_from_cube = *tcp_from_cube;
-        let start = seen
-            .get(&task.cube)
-            .copied()
-            .unwrap_or_else(Isometry3::identity);
-        let mut yaws = vec![planned.place.place_yaw_rad];
-        yaws.extend(self.planner.place_yaws(&pick, &start, target, support_yaw));
-        (support, yaws)
-    }
-
-    /// The final descent: from above the target to the release, with the target and the
-    /// cube in the hand measured again, checked for collisions.
-    fn final_place(&mut self, task: &Task) -> Result<CartesianMove, Stop> {
-        let name = task.cube.as_str();
-        let in_hand = self.observe(name)?;
-        let world_from_tcp_now = self.world_from_tcp(&self.plant.arm_q());
-        let tcp_from_cube = world_from_tcp_now.inverse() * in_hand;
-        let mut seen = self.observed_poses()?;
-        seen.insert(name.to_string(), in_hand);
-        let target = place_target(self.scene, task, &seen);
-        let release = target + Vector3::new(0.0, 0.0, PLACE_GAP_M + task.release_height_m);
-        let rotation = self.world_from_tcp(&self.hold.q).rotation;
-        let position = release - rotation * tcp_from_cube.translation.vector;
-        let goal = Isometry3::from_parts(position.into(), rotation);
-        let line = CartesianMove::plan(
-            self.planner.model,
-            self.hold.q,
-            self.planner.world_from_base.inverse() * goal,
-            self.scene.motion.cartesian_speed_m_s,
-            CARTESIAN_ACCEL_M_S2,
-        )
-        .map_err(|e| {
-            let kind = match e {
-                control::PlanError::Unreachable { .. } => FailureKind::IkUnreachable,
-                _ => FailureKind::SingularPath,
-            };
-            self.fail(kind, Some(name), format!("the place descent: {e}"))
-        })?;
-        let mut world = World::new(self.scene, &seen, self.planner.uncertainty_m);
-        world
-            .obstacles
-            .retain(|o| o.body != BodyRef::Cube(name.to_string()));
-        let mut allowed = Allowed::default();
-        allowed.carried.insert(target_support(task));
-        if let Some(table) = base_table(self.scene) {
-            allowed.shoulder.insert(BodyRef::Table(table));
-        }
-        let carried = Carried {
-            name: name.to_string(),
-            tcp_from_cube,
-            solid: Solid::new(&cube_shape(self.cube_size(name))),
-        };
-        if let Some(robot) = self.planner.closed.get(name).or(self.planner.open.as_ref()) {
-            let checker = crate::clearance::Checker {
-                model: self.planner.model,
-                world_from_base: self.planner.world_from_base,
-                world: &world,
-            };
-            checker
-                .check(
-                    line.samples_q(),
-                    robot,
-                    Some(&carried),
-                    &allowed,
-                    self.scene.motion.approach_clearance_m,
-                )
-                .map_err(|b| {
-                    self.fail(
-                        FailureKind::NoPath,
-                        Some(name),
-                        format!("the place descent: {b}"),
-                    )
-                })?;
-        }
-        Ok(line)
     }
 
     fn follow_path(&mut self, waypoints: &[Joints]) -> Result<(), Stop> {
@@ -808,25 +684,4 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.disturbances(&*self.plant);
         Ok(())
     }
-}
-
-/// What a task puts its cube on.
-pub(crate) fn target_support(task: &Task) -> BodyRef {
-    match &task.place {
-        Place::Table { table, .. } => BodyRef::Table(table.clone()),
-        Place::OnCube { on } => BodyRef::Cube(on.clone()),
-    }
-}
-
-/// The table the robot stands on.
-pub(crate) fn base_table(scene: &Scene) -> Option<String> {
-    let [x, y, _] = scene.robot.base_position_m;
-    scene
-        .tables
-        .iter()
-        .find(|(_, t)| {
-            (x - t.center_m[0]).abs() <= t.size_m[0] / 2.0
-                && (y - t.center_m[1]).abs() <= t.size_m[1] / 2.0
-        })
-        .map(|(name, _)| name.clone())
 }

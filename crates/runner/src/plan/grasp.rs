@@ -1,0 +1,179 @@
+//! The pick half of a task: the grasp yaw among the cube's four face pairs, the IK solution
+//! above the cube, and the approach, descent and lift checked for collisions.
+
+use std::f64::consts::FRAC_PI_2;
+
+use control::{BodyRef, Joints};
+use geometry::Solid;
+use nalgebra::Isometry3;
+
+use super::candidates::Candidate;
+use super::{PickPlan, PlanFailure, Planner, no_path, plan_error};
+use crate::clearance::{Carried, World, cube_shape, tcp_down};
+use crate::failure::FailureKind;
+use crate::support::yaw_of;
+
+/// How many pick candidates are checked before a task is refused.
+const MAX_PICK_CANDIDATES: usize = 12;
+
+/// A grasp to try: the IK solution above the cube, the grasp yaw, the grasp pose and the pose
+/// above it.
+type PickCandidate = (Candidate, f64, Isometry3<f64>, Isometry3<f64>);
+
+impl Planner<'_> {
+    /// Plans the pick half of a task: the cube `cube` at `world_from_cube` (perceived) resting
+    /// on `support`, from the arm at `q_now`; `carry_z` is the TCP height above the cube.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn plan_pick(
+        &self,
+        world: &World,
+        cube: &str,
+        world_from_cube: &Isometry3<f64>,
+        support: &BodyRef,
+        q_now: &Joints,
+        carry_z: f64,
+    ) -> Result<PickPlan, PlanFailure> {
+        let size = self.scene.cubes.get(cube).map_or(0.05, |c| c.size_m);
+        let (candidates, mut last_error) = self.pick_candidates(world_from_cube, q_now, carry_z);
+        let carried = Carried {
+            name: cube.to_string(),
+            tcp_from_cube: Isometry3::identity(),
+            solid: Solid::new(&cube_shape(size)),
+        };
+        let pick = PickTry {
+            world,
+            cube,
+            world_from_cube,
+            support,
+            q_now,
+            carry_z,
+            carried: &carried,
+        };
+        for candidate in candidates.into_iter().take(MAX_PICK_CANDIDATES) {
+            match self.try_pick(&pick, candidate) {
+                Ok(plan) => return Ok(plan),
+                Err(e) => {
+                    last_error.get_or_insert(e);
+                }
+            }
+        }
+        Err(last_error.unwrap_or(PlanFailure {
+            kind: FailureKind::IkUnreachable,
+            detail: "no grasp pose has an IK solution within the joint limits".into(),
+        }))
+    }
+
+    /// Every grasp to try, cheapest first, and the first pose above the cube that had no IK
+    /// solution.
+    fn pick_candidates(
+        &self,
+        world_from_cube: &Isometry3<f64>,
+        q_now: &Joints,
+        carry_z: f64,
+    ) -> (Vec<PickCandidate>, Option<PlanFailure>) {
+        let branch_now = self.branch_of(q_now);
+        let cube_yaw = yaw_of(&world_from_cube.rotation);
+        let mut candidates = Vec::new();
+        let mut last_error: Option<PlanFailure> = None;
+        for k in 0..4 {
+            let yaw = cube_yaw + f64::from(k) * FRAC_PI_2;
+            let grasp = tcp_down(world_from_cube.translation.vector, yaw);
+            let mut above = grasp;
+            above.translation.vector.z = carry_z;
+            let found = self.candidates(&above, q_now, branch_now);
+            if found.is_empty() {
+                last_error.get_or_insert(self.unreachable_above(&above, q_now, "the cube"));
+            }
+            for c in found {
+                candidates.push((c, yaw, grasp, above));
+            }
+        }
+        candidates.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
+        (candidates, last_error)
+    }
+
+    /// One grasp checked: the descent, the lift and the approach, or the first that fails.
+    fn try_pick(
+        &self,
+        pick: &PickTry<'_>,
+        candidate: PickCandidate,
+    ) -> Result<PickPlan, PlanFailure> {
+        let (candidate, yaw, grasp, above) = candidate;
+        let PickTry {
+            world,
+            cube,
+            world_from_cube,
+            support,
+            q_now,
+            carry_z,
+            carried,
+        } = *pick;
+        let open = self.open.as_ref();
+        let closed = self.closed.get(cube).or(open);
+        let descend = self
+            .line(candidate.q, &grasp)
+            .map_err(|e| plan_error(e, "the descent to the cube"))?;
+        let lift = self
+            .line(descend.q_goal(), &above)
+            .map_err(|e| plan_error(e, "the lift"))?;
+        let tcp_from_cube = grasp.inverse() * world_from_cube;
+        let carried = Carried {
+            tcp_from_cube,
+            ..carried.clone()
+        };
+        let mut descend_allowed = self.allowed_shoulder();
+        descend_allowed
+            .fingers
+            .insert(BodyRef::Cube(cube.to_string()));
+        let near = self.scene.motion.approach_clearance_m;
+        let descend_clear = self
+            .check(
+                world,
+                descend.samples_q(),
+                open,
+                None,
+                &descend_allowed,
+                near,
+            )
+            .map_err(|b| no_path(&b, "the descent to the cube"))?;
+        let mut lift_allowed = self.allowed_shoulder();
+        lift_allowed.carried.insert(support.clone());
+        let lift_clear = self
+            .check(
+                world,
+                lift.samples_q(),
+                closed,
+                Some(&carried),
+                &lift_allowed,
+                near,
+            )
+            .map_err(|b| no_path(&b, "the lift"))?;
+        let (approach, approach_clear) = self
+            .joint_path(world, q_now, &candidate.q, open, None)
+            .map_err(|b| no_path(&b, "the approach"))?;
+        Ok(PickPlan {
+            approach,
+            approach_clear,
+            descend,
+            descend_clear,
+            lift,
+            lift_clear,
+            grasp_yaw_rad: yaw,
+            branch: candidate.branch,
+            carry_z_m: carry_z,
+            tcp_from_cube,
+        })
+    }
+}
+
+/// What every grasp of one pick is checked against.
+#[derive(Clone, Copy)]
+struct PickTry<'a> {
+    world: &'a World,
+    cube: &'a str,
+    world_from_cube: &'a Isometry3<f64>,
+    support: &'a BodyRef,
+    q_now: &'a Joints,
+    carry_z: f64,
+    carried: &'a Carried,
+}

@@ -1,0 +1,250 @@
+//! Task planning: where to grasp and place a cube, which IK solution to move through, and a
+//! collision-checked path for every motion of the task, computed before the task moves.
+//!
+//! A task is a top-down pick and place: approach above the cube at the carry height (a joint
+//! move), descend (a straight line), close, lift (a line), carry above the target (a joint
+//! move), place (a line), release, retreat (a line). The planner chooses:
+//! - the grasp yaw among the cube's four face pairs, and the place yaw (aligned with the cube
+//!   beneath for a stack; turned with the arm's swing on a table, so the wrist does not have
+//!   to turn the cube back);
+//! - the IK solution of each key pose among every branch and every 2 pi alternative of the
+//!   pan and wrist 3 within the limits, preferring the branch the arm is on (a UR integrator
+//!   keeps the shoulder, elbow and wrist configuration for the whole cell: a change of
+//!   shoulder branch is what swings the arm over its head into the furniture), then the
+//!   shortest move;
+//! - for each joint move the first collision-free of: the straight joint-space move, the
+//!   pan turned first (at the carry height: lift, then turn), the pan turned last, and both
+//!   through a compact posture;
+//! - the carry height: above everything in the cell by the carry clearance, raised by 0.1 m
+//!   (twice) if nothing is clear at that height.
+//!
+//! Every motion is checked against the tables, the floor and every cube where perception says
+//! it is (`clearance`): joint moves with `motion.clearance_m`, the lines near the
+//! cube with `motion.approach_clearance_m`. The fingers may touch the cube they grasp, the
+//! held cube may touch its support at the start of the lift and its target at the end of the
+//! place. When no candidate is clear, the task is refused with `no_path` naming the body in
+//! the way of the best candidate, before anything moves.
+//!
+//! The modules: `task_plan` the plan as data; `candidates` the IK solutions of a key pose
+//! and their costs; `shapes` the fixed joint-move templates; `heights` the carry heights;
+//! `grasp` the pick half; `place` the place half. This module holds the planner, its
+//! primitives (straight lines, collision checks) and the whole task.
+
+mod candidates;
+mod grasp;
+mod heights;
+mod place;
+mod shapes;
+mod task_plan;
+
+use std::collections::BTreeMap;
+use std::f64::consts::{PI, TAU};
+
+use control::{BodyRef, CartesianMove, CartesianOptions, Joints, PlanError};
+use kinematics::UrModel;
+use nalgebra::Isometry3;
+use scene::{Scene, Task};
+
+pub use task_plan::{Motion, Phase, Segment, TaskPlan};
+pub(crate) use task_plan::{PickPlan, PlacePlan, Planned};
+
+use crate::clearance::{Allowed, Blocked, Carried, Checker, Clear, RobotGeometry, World};
+use crate::failure::FailureKind;
+use crate::support::{base_table, place_target, support_of, support_yaw, target_support};
+
+/// Gap left between a placed cube's bottom and its support when the fingers open, m.
+pub const PLACE_GAP_M: f64 = 0.001;
+/// TCP acceleration on straight-line moves, m/s^2.
+pub const CARTESIAN_ACCEL_M_S2: f64 = 0.5;
+
+/// Why a task cannot be planned.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PlanFailure {
+    pub kind: FailureKind,
+    pub detail: String,
+}
+
+/// The planner of one mission: the robot model and geometry, the scene's motion settings.
+pub(crate) struct Planner<'a> {
+    pub model: &'a UrModel,
+    pub scene: &'a Scene,
+    pub world_from_base: Isometry3<f64>,
+    /// The robot's shapes with the gripper open, and at each grasp width (by cube name);
+    /// `None` when the plant has no geometry (then nothing is collision-checked).
+    pub open: Option<RobotGeometry>,
+    pub closed: BTreeMap<String, RobotGeometry>,
+    /// How much to grow cubes for what perception may get wrong, m.
+    pub uncertainty_m: f64,
+}
+
+impl Planner<'_> {
+    fn checker<'w>(&'w self, world: &'w World) -> Checker<'w> {
+        Checker {
+            model: self.model,
+            world_from_base: self.world_from_base,
+            world,
+        }
+    }
+
+    fn base_from(&self, world_from_tcp: &Isometry3<f64>) -> Isometry3<f64> {
+        self.world_from_base.inverse() * world_from_tcp
+    }
+
+    /// The world pose of the TCP at `q`.
+    pub fn world_from_tcp(&self, q: &Joints) -> Isometry3<f64> {
+        self.world_from_base * self.model.base_from_tcp(q)
+    }
+    fn line(
+        &self,
+        q_start: Joints,
+        world_from_goal: &Isometry3<f64>,
+    ) -> Result<CartesianMove, PlanError> {
+        let options = CartesianOptions {
+            speed_m_s: self.scene.motion.cartesian_speed_m_s,
+            accel_m_s2: CARTESIAN_ACCEL_M_S2,
+            ..CartesianOptions::default()
+        };
+        CartesianMove::plan_with_options(
+            self.model,
+            q_start,
+            self.base_from(world_from_goal),
+            &options,
+        )
+    }
+
+    /// Checks a path, or says it is clear when there is no geometry.
+    fn check(
+        &self,
+        world: &World,
+        path: &[Joints],
+        robot: Option<&RobotGeometry>,
+        carried: Option<&Carried>,
+        allowed: &Allowed,
+        clearance_m: f64,
+    ) -> Result<Option<Clear>, Blocked> {
+        let Some(robot) = robot else { return Ok(None) };
+        self.checker(world)
+            .check(path, robot, carried, allowed, clearance_m)
+            .map(Some)
+    }
+
+    fn allowed_shoulder(&self) -> Allowed {
+        let mut allowed = Allowed::default();
+        if let Some(table) = base_table(self.scene) {
+            allowed.shoulder.insert(BodyRef::Table(table));
+        }
+        allowed
+    }
+
+    /// The failure of a pose above `what` (the cube, the target) without an IK solution.
+    fn unreachable_above(&self, above: &Isometry3<f64>, q_ref: &Joints, what: &str) -> PlanFailure {
+        let reason = self
+            .model
+            .ik_tcp(&self.base_from(above), q_ref[5])
+            .unreachable()
+            .map_or("no solution within the joint limits".to_string(), |u| {
+                u.to_string()
+            });
+        PlanFailure {
+            kind: FailureKind::IkUnreachable,
+            detail: format!(
+                "the pose above {what} {} is unreachable: {reason}",
+                fmt_p(above)
+            ),
+        }
+    }
+
+    /// Plans a whole task from the arm at `q_now`, the cubes where `seen` says.
+    pub fn plan_task(
+        &self,
+        task: &Task,
+        seen: &BTreeMap<String, Isometry3<f64>>,
+        q_now: &Joints,
+    ) -> Result<Planned, PlanFailure> {
+        let cube = task.cube.as_str();
+        let Some(world_from_cube) = seen.get(cube).copied() else {
+            return Err(PlanFailure {
+                kind: FailureKind::NoPath,
+                detail: format!("the cube {cube} is not seen"),
+            });
+        };
+        let mut world = World::new(self.scene, seen, self.uncertainty_m);
+        world.nominal(self.scene, cube);
+        let mut carried_world = world.clone();
+        carried_world.remove_cube(cube);
+        let support = support_of(self.scene, seen, cube);
+        let target = place_target(self.scene, task, seen);
+        let target_support = target_support(task);
+        let support_yaw = support_yaw(task, seen);
+        let mut last = None;
+        let heights = self.carry_heights(&world, cube, world_from_cube.translation.z, target.z);
+        for carry_z in heights {
+            let pick =
+                match self.plan_pick(&world, cube, &world_from_cube, &support, q_now, carry_z) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        let retry = e.kind == FailureKind::NoPath;
+                        last = Some(e);
+                        if retry {
+                            continue;
+                        }
+                        break;
+                    }
+                };
+            let yaws = self.place_yaws(&pick, &world_from_cube, target, support_yaw);
+            match self.plan_place(
+                &carried_world,
+                cube,
+                &pick.tcp_from_cube,
+                &pick.lift.q_goal(),
+                target,
+                &target_support,
+                &yaws,
+                task.release_height_m,
+                carry_z,
+                None,
+            ) {
+                Ok(place) => return Ok(Planned { pick, place }),
+                Err(e) => {
+                    let retry = e.kind == FailureKind::NoPath;
+                    last = Some(e);
+                    if !retry {
+                        break;
+                    }
+                }
+            }
+        }
+        Err(last.unwrap_or(PlanFailure {
+            kind: FailureKind::NoPath,
+            detail: "no plan".into(),
+        }))
+    }
+}
+
+pub(super) fn no_path(blocked: &Blocked, what: &str) -> PlanFailure {
+    PlanFailure {
+        kind: FailureKind::NoPath,
+        detail: format!("{what}: {blocked}"),
+    }
+}
+
+pub(super) fn plan_error(e: PlanError, what: &str) -> PlanFailure {
+    PlanFailure {
+        kind: match e {
+            PlanError::Unreachable { .. } => FailureKind::IkUnreachable,
+            _ => FailureKind::SingularPath,
+        },
+        detail: format!("{what}: {e}"),
+    }
+}
+
+/// `x` wrapped to (-pi, pi].
+pub(crate) fn wrap(x: f64) -> f64 {
+    let y = x.rem_euclid(TAU);
+    if y > PI { y - TAU } else { y }
+}
+
+fn fmt_p(pose: &Isometry3<f64>) -> String {
+    let p = pose.translation.vector;
+    format!("({:.3}, {:.3}, {:.3}) m", p.x, p.y, p.z)
+}
