@@ -81,16 +81,37 @@ impl Description {
     /// Structure and numbers: unique names, every joint's links exist, one parent per link,
     /// one root, no loop, finite numbers, sane limits and masses, mimic masters exist.
     fn validate(&mut self) -> Result<(), SimError> {
-        let robot = &self.robot;
+        let links = self.unique_links()?;
+        let (joints, parent_of) = self.check_joints(&links)?;
+        self.check_mimics(&joints)?;
+        self.check_tree(&links, &parent_of)?;
+        let warnings = self.check_links()?;
+        self.warnings.extend(warnings);
+        Ok(())
+    }
+
+    /// The link names, each once.
+    fn unique_links(&self) -> Result<BTreeSet<&str>, SimError> {
         let mut links = BTreeSet::new();
-        for link in &robot.links {
+        for link in &self.robot.links {
             if !links.insert(link.name.as_str()) {
                 return Err(self.err(format!("link '{}'", link.name), "duplicate link name"));
             }
         }
+        Ok(links)
+    }
+
+    /// Every joint: a unique name, links that exist, one parent per link, and its own
+    /// numbers ([`Self::check_joint_numbers`]). The joint names, and each child link's
+    /// parent joint.
+    #[allow(clippy::type_complexity)]
+    fn check_joints<'r>(
+        &'r self,
+        links: &BTreeSet<&str>,
+    ) -> Result<(BTreeSet<&'r str>, BTreeMap<&'r str, &'r str>), SimError> {
         let mut joints = BTreeSet::new();
         let mut parent_of: BTreeMap<&str, &str> = BTreeMap::new();
-        for joint in &robot.joints {
+        for joint in &self.robot.joints {
             let el = format!("joint '{}'", joint.name);
             if !joints.insert(joint.name.as_str()) {
                 return Err(self.err(el, "duplicate joint name"));
@@ -112,55 +133,66 @@ impl Description {
                     ),
                 ));
             }
-            let numbers = joint
-                .origin
-                .xyz
-                .0
-                .iter()
-                .chain(joint.origin.rpy.0.iter())
-                .chain(joint.axis.xyz.0.iter())
-                .copied()
-                .chain([
-                    joint.limit.lower,
-                    joint.limit.upper,
-                    joint.limit.effort,
-                    joint.limit.velocity,
-                ]);
-            if numbers.into_iter().any(|x| !x.is_finite()) {
-                return Err(self.err(el, "has a non-finite number (origin, axis or limit)"));
-            }
-            if matches!(
-                joint.joint_type,
-                JointType::Revolute | JointType::Prismatic | JointType::Continuous
-            ) && joint.axis.xyz.0.iter().all(|x| *x == 0.0)
-            {
-                return Err(self.err(el, "axis is the zero vector"));
-            }
-            if matches!(joint.joint_type, JointType::Revolute | JointType::Prismatic) {
-                if joint.limit.lower > joint.limit.upper {
-                    return Err(self.err(
-                        el,
-                        format!(
-                            "limit lower {} is above upper {}",
-                            joint.limit.lower, joint.limit.upper
-                        ),
-                    ));
-                }
-                if joint.limit.effort < 0.0 || joint.limit.velocity < 0.0 {
-                    return Err(self.err(el, "negative effort or velocity limit"));
-                }
-            }
-            if matches!(
-                joint.joint_type,
-                JointType::Floating | JointType::Planar | JointType::Spherical
-            ) {
+            self.check_joint_numbers(&el, joint)?;
+        }
+        Ok((joints, parent_of))
+    }
+
+    /// One joint's numbers: finite, a non-zero axis, sane limits, a supported type.
+    fn check_joint_numbers(&self, el: &str, joint: &urdf_rs::Joint) -> Result<(), SimError> {
+        let numbers = joint
+            .origin
+            .xyz
+            .0
+            .iter()
+            .chain(joint.origin.rpy.0.iter())
+            .chain(joint.axis.xyz.0.iter())
+            .copied()
+            .chain([
+                joint.limit.lower,
+                joint.limit.upper,
+                joint.limit.effort,
+                joint.limit.velocity,
+            ]);
+        if numbers.into_iter().any(|x| !x.is_finite()) {
+            return Err(self.err(el, "has a non-finite number (origin, axis or limit)"));
+        }
+        if matches!(
+            joint.joint_type,
+            JointType::Revolute | JointType::Prismatic | JointType::Continuous
+        ) && joint.axis.xyz.0.iter().all(|x| *x == 0.0)
+        {
+            return Err(self.err(el, "axis is the zero vector"));
+        }
+        if matches!(joint.joint_type, JointType::Revolute | JointType::Prismatic) {
+            if joint.limit.lower > joint.limit.upper {
                 return Err(self.err(
                     el,
-                    format!("joint type {:?} is not supported", joint.joint_type),
+                    format!(
+                        "limit lower {} is above upper {}",
+                        joint.limit.lower, joint.limit.upper
+                    ),
                 ));
             }
+            if joint.limit.effort < 0.0 || joint.limit.velocity < 0.0 {
+                return Err(self.err(el, "negative effort or velocity limit"));
+            }
         }
-        for joint in &robot.joints {
+        if matches!(
+            joint.joint_type,
+            JointType::Floating | JointType::Planar | JointType::Spherical
+        ) {
+            return Err(self.err(
+                el,
+                format!("joint type {:?} is not supported", joint.joint_type),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Every `<mimic>` names a joint of this URDF and has finite numbers.
+    fn check_mimics(&self, joints: &BTreeSet<&str>) -> Result<(), SimError> {
+        for joint in &self.robot.joints {
             if let Some(mimic) = &joint.mimic {
                 let el = format!("joint '{}' <mimic>", joint.name);
                 if !joints.contains(mimic.joint.as_str()) {
@@ -172,6 +204,15 @@ impl Description {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// One root, and every link reaches it (no kinematic loop).
+    fn check_tree(
+        &self,
+        links: &BTreeSet<&str>,
+        parent_of: &BTreeMap<&str, &str>,
+    ) -> Result<(), SimError> {
         let roots: Vec<&str> = links
             .iter()
             .copied()
@@ -193,11 +234,11 @@ impl Description {
         }
         // A tree with one root and one parent per link has no loop, but a cycle that
         // excludes the root would leave links unreachable: walk up from every link.
-        for link in &links {
+        for link in links {
             let mut cur = *link;
             let mut steps = 0;
             while let Some(joint) = parent_of.get(cur) {
-                let j = robot.joints.iter().find(|j| j.name == *joint);
+                let j = self.robot.joints.iter().find(|j| j.name == *joint);
                 cur = j.map(|j| j.parent.link.as_str()).unwrap_or(cur);
                 steps += 1;
                 if steps > links.len() {
@@ -205,6 +246,11 @@ impl Description {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Every link's inertial and geometry numbers; the warnings for links given a mass.
+    fn check_links(&self) -> Result<Vec<String>, SimError> {
         let mut warnings = Vec::new();
         for link in &self.robot.links {
             let el = format!("link '{}'", link.name);
@@ -282,8 +328,7 @@ impl Description {
                 ));
             }
         }
-        self.warnings.extend(warnings);
-        Ok(())
+        Ok(warnings)
     }
 
     /// Rewrites every mesh filename to an absolute path. A missing collision mesh is an

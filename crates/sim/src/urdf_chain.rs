@@ -211,77 +211,8 @@ impl UrdfChain {
         base: &str,
         tip: &str,
     ) -> Result<Self, UrdfChainError> {
-        let mut links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-        for j in &robot.joints {
-            links.push(&j.parent.link);
-            links.push(&j.child.link);
-        }
-        let known: HashSet<&str> = links.iter().copied().collect();
-        for link in [base, tip] {
-            if !known.contains(link) {
-                let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-                names.sort_unstable();
-                return Err(UrdfChainError::UnknownLink {
-                    link: link.to_owned(),
-                    known: names.join(", "),
-                });
-            }
-        }
-
-        // child link -> index of its parent joint
-        let mut parent_joint: HashMap<&str, usize> = HashMap::new();
-        for (i, j) in robot.joints.iter().enumerate() {
-            if parent_joint.insert(j.child.link.as_str(), i).is_some() {
-                return Err(UrdfChainError::NotATree {
-                    link: j.child.link.clone(),
-                });
-            }
-        }
-        // The links from `start` up to its root, each with the joint to its parent (None at the root).
-        let ancestors = |start: &str| -> Result<Vec<(String, Option<usize>)>, UrdfChainError> {
-            let mut out = Vec::new();
-            let mut link = start.to_owned();
-            loop {
-                if out.len() > robot.joints.len() {
-                    return Err(UrdfChainError::NotATree { link });
-                }
-                let joint = parent_joint.get(link.as_str()).copied();
-                out.push((link.clone(), joint));
-                match joint {
-                    Some(i) => link = robot.joints[i].parent.link.clone(),
-                    None => return Ok(out),
-                }
-            }
-        };
-        let up = ancestors(base)?;
-        let down = ancestors(tip)?;
-        let depth_on_tip_side: HashMap<&str, usize> = down
-            .iter()
-            .enumerate()
-            .map(|(depth, (link, _))| (link.as_str(), depth))
-            .collect();
-        let Some((common_on_base_side, common_on_tip_side)) = up
-            .iter()
-            .enumerate()
-            .find_map(|(d, (link, _))| depth_on_tip_side.get(link.as_str()).map(|&t| (d, t)))
-        else {
-            return Err(UrdfChainError::NoChain {
-                base: base.to_owned(),
-                tip: tip.to_owned(),
-            });
-        };
-
-        // Joints in walking order: up from base to the common ancestor, then down to tip.
-        let walk: Vec<(usize, bool)> = up[..common_on_base_side]
-            .iter()
-            .filter_map(|(_, j)| j.map(|j| (j, true)))
-            .chain(
-                down[..common_on_tip_side]
-                    .iter()
-                    .rev()
-                    .filter_map(|(_, j)| j.map(|j| (j, false))),
-            )
-            .collect();
+        check_links_known(robot, base, tip)?;
+        let walk = walk_joints(robot, base, tip)?;
 
         // Movable, non-mimic joints take the input values, in walking order.
         let mut joint_names = Vec::new();
@@ -390,6 +321,91 @@ impl UrdfChain {
 
 fn parse(text: &str) -> Result<urdf_rs::Robot, String> {
     urdf_rs::read_from_string(text).map_err(|e| e.to_string())
+}
+
+/// Both `base` and `tip` are links of `robot` (named by a `<link>` or a joint).
+fn check_links_known(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<(), UrdfChainError> {
+    let mut links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    for j in &robot.joints {
+        links.push(&j.parent.link);
+        links.push(&j.child.link);
+    }
+    let known: HashSet<&str> = links.iter().copied().collect();
+    for link in [base, tip] {
+        if !known.contains(link) {
+            let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+            names.sort_unstable();
+            return Err(UrdfChainError::UnknownLink {
+                link: link.to_owned(),
+                known: names.join(", "),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The joints from `base` to `tip` in walking order, each with whether it is walked upward
+/// (from its child to its parent): up from base to the common ancestor, then down to tip.
+fn walk_joints(
+    robot: &urdf_rs::Robot,
+    base: &str,
+    tip: &str,
+) -> Result<Vec<(usize, bool)>, UrdfChainError> {
+    // child link -> index of its parent joint
+    let mut parent_joint: HashMap<&str, usize> = HashMap::new();
+    for (i, j) in robot.joints.iter().enumerate() {
+        if parent_joint.insert(j.child.link.as_str(), i).is_some() {
+            return Err(UrdfChainError::NotATree {
+                link: j.child.link.clone(),
+            });
+        }
+    }
+    // The links from `start` up to its root, each with the joint to its parent (None at the root).
+    let ancestors = |start: &str| -> Result<Vec<(String, Option<usize>)>, UrdfChainError> {
+        let mut out = Vec::new();
+        let mut link = start.to_owned();
+        loop {
+            if out.len() > robot.joints.len() {
+                return Err(UrdfChainError::NotATree { link });
+            }
+            let joint = parent_joint.get(link.as_str()).copied();
+            out.push((link.clone(), joint));
+            match joint {
+                Some(i) => link = robot.joints[i].parent.link.clone(),
+                None => return Ok(out),
+            }
+        }
+    };
+    let up = ancestors(base)?;
+    let down = ancestors(tip)?;
+    let depth_on_tip_side: HashMap<&str, usize> = down
+        .iter()
+        .enumerate()
+        .map(|(depth, (link, _))| (link.as_str(), depth))
+        .collect();
+    let Some((common_on_base_side, common_on_tip_side)) = up
+        .iter()
+        .enumerate()
+        .find_map(|(d, (link, _))| depth_on_tip_side.get(link.as_str()).map(|&t| (d, t)))
+    else {
+        return Err(UrdfChainError::NoChain {
+            base: base.to_owned(),
+            tip: tip.to_owned(),
+        });
+    };
+
+    // Joints in walking order: up from base to the common ancestor, then down to tip.
+    let walk: Vec<(usize, bool)> = up[..common_on_base_side]
+        .iter()
+        .filter_map(|(_, j)| j.map(|j| (j, true)))
+        .chain(
+            down[..common_on_tip_side]
+                .iter()
+                .rev()
+                .filter_map(|(_, j)| j.map(|j| (j, false))),
+        )
+        .collect();
+    Ok(walk)
 }
 
 fn is_movable(kind: &urdf_rs::JointType) -> bool {

@@ -8,7 +8,7 @@ use rapier3d::prelude::*;
 use rapier3d_urdf::urdf_rs::Joint;
 
 use super::joint::{JointRef, MotorTarget, ONLY_DOF};
-use super::robot::LoadedRobot;
+use super::robot::{Finger, LoadedRobot};
 use super::width::WidthMap;
 use super::{Cell, RefusedCommand};
 use crate::SimError;
@@ -49,14 +49,6 @@ pub(super) struct Follower {
     pub joint: JointRef,
     pub multiplier: f64,
     pub offset: f64,
-}
-
-/// A pad link (a finger of the project's RG2, a fingertip of a vendor-style one) and its
-/// colliders (for the project's RG2: pad and finger bar).
-#[derive(Clone, Debug)]
-pub(super) struct Finger {
-    pub link: String,
-    pub colliders: Vec<ColliderHandle>,
 }
 
 /// The pad separation and its rate, measured on the simulated bodies.

@@ -12,7 +12,6 @@ use rapier3d_urdf::{UrdfLinkHandle, UrdfLoaderOptions, UrdfMultibodyOptions, Urd
 use scene::Scene;
 
 use super::friction::{Material, Materials, ROBOT_FRICTION};
-use super::gripper::Finger;
 use super::joint::JointRef;
 use super::{ARM_DOF, BASE_LINK, TOOL0_LINK, dyn_err};
 use crate::SimError;
@@ -222,6 +221,14 @@ pub(super) struct RobotCollider {
     pub motion: Option<LinkMotion>,
     /// A pad's collider (it may touch the cube it grasps).
     pub pad: bool,
+}
+
+/// A pad link (a finger of the project's RG2, a fingertip of a vendor-style one) and its
+/// colliders (for the project's RG2: pad and finger bar).
+#[derive(Clone, Debug)]
+pub(super) struct Finger {
+    pub link: String,
+    pub colliders: Vec<ColliderHandle>,
 }
 
 /// The robot's colliders sorted by what they are.

@@ -12,8 +12,7 @@ use rapier3d_urdf::urdf_rs::{Joint, JointType};
 
 use super::TOOL0_LINK;
 use super::dyn_err;
-use super::gripper::Finger;
-use super::robot::RobotUrdfs;
+use super::robot::{Finger, RobotUrdfs};
 use crate::SimError;
 use crate::convert::{iso_from_pose, na_from_vector};
 use crate::linkage::{self, JointMotion, LinkMotion, PlacedPad, TableError, WidthTable};
