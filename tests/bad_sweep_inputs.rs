@@ -1,6 +1,7 @@
 //! End-to-end: bad value lists and arguments of the `sweep` binary (issue 8). Each must end
 //! with exit code 2 before anything runs, one stderr line naming the flag and argument (or the
-//! scene file and key), no panic, and no output written.
+//! scene file and key), no panic, and no output written (a `--resume` of a directory that
+//! holds no sweep, or another one, leaves it as it was).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -16,6 +17,9 @@ struct Case {
     needles: &'static [&'static str],
     /// clap rejected the command line itself: an `error:` line, then a usage hint.
     usage_error: bool,
+    /// The output directory exists beforehand and holds this file (name, text); it must be
+    /// left as it was.
+    holds: Option<(&'static str, &'static str)>,
 }
 
 const fn case(
@@ -28,6 +32,7 @@ const fn case(
         args,
         needles,
         usage_error: false,
+        holds: None,
     }
 }
 
@@ -41,12 +46,53 @@ const fn usage(
         args,
         needles,
         usage_error: true,
+        holds: None,
     }
 }
 
+/// A `--resume` case whose output directory holds `file` (name, text) beforehand.
+const fn holding(
+    name: &'static str,
+    args: &'static [&'static str],
+    needles: &'static [&'static str],
+    file: (&'static str, &'static str),
+) -> Case {
+    Case {
+        name,
+        args,
+        needles,
+        usage_error: false,
+        holds: Some(file),
+    }
+}
+
+/// The manifest of a sweep of `gripper.force_n=1,2`, one seed, on the default scene.
+const FORCE_1_2_MANIFEST: &str = r#"{
+  "format": 1,
+  "spec": {
+    "scene": "scenes/default.toml",
+    "set": [],
+    "missions": [],
+    "params": [{"key": "gripper.force_n", "values": ["1", "2"]}],
+    "seeds": 1
+  },
+  "points": 2,
+  "shard": null
+}
+"#;
+
 fn catalogue() -> Vec<Case> {
+    let mut cases = param_cases();
+    cases.extend(range_cases());
+    cases.extend(scene_cases());
+    cases.extend(flag_cases());
+    cases.extend(resume_cases());
+    cases
+}
+
+/// `--param KEY=VALUES` lists that do not parse.
+fn param_cases() -> Vec<Case> {
     vec![
-        // --- --param KEY=VALUES that do not parse ------------------------------------
         case(
             "no-equals",
             &["--param", "gripper.force_n"],
@@ -83,6 +129,12 @@ fn catalogue() -> Vec<Case> {
             &["--param", "robot.flange_link=\"tool0,flange"],
             &["--param robot.flange_link=", "a quote is not closed"],
         ),
+    ]
+}
+
+/// `--param` ranges that do not parse, and a key swept twice.
+fn range_cases() -> Vec<Case> {
+    vec![
         case(
             "range-missing-step",
             &["--param", "gripper.force_n=1:5"],
@@ -142,7 +194,12 @@ fn catalogue() -> Vec<Case> {
             ],
             &["gripper.force_n"],
         ),
-        // --- values that are not overrides of the scene -----------------------------------
+    ]
+}
+
+/// Values that are not overrides of the scene, and a scene that does not load.
+fn scene_cases() -> Vec<Case> {
+    vec![
         case(
             "unknown-key",
             &["--param", "gripper.forse_n=1,2"],
@@ -174,7 +231,12 @@ fn catalogue() -> Vec<Case> {
             &["default.toml:", "gripper.speed_m_s", "must be positive"],
         ),
         case("nothing-to-sweep", &["--seeds", "3"], &["nothing to sweep"]),
-        // --- flags clap refuses -----------------------------------------------------------
+    ]
+}
+
+/// Flags clap refuses.
+fn flag_cases() -> Vec<Case> {
+    vec![
         usage(
             "zero-seeds",
             &["--param", "gripper.force_n=1", "--seeds", "0"],
@@ -190,7 +252,89 @@ fn catalogue() -> Vec<Case> {
             &["--param", "gripper.force_n=1", "--shard", "3/2"],
             &["error:", "'3/2'", "--shard"],
         ),
+        usage(
+            "resume-a-threshold-search",
+            &["--find-threshold", "gripper.force_n=1:2", "--resume"],
+            &["error:", "--resume", "--find-threshold"],
+        ),
     ]
+}
+
+/// `--resume` of a directory that holds no sweep, or another one.
+fn resume_cases() -> Vec<Case> {
+    vec![
+        case(
+            "resume-no-directory",
+            &["--param", "gripper.force_n=1,2", "--resume"],
+            &["resume-no-directory: cannot resume: no such directory"],
+        ),
+        holding(
+            "resume-not-a-sweep",
+            &["--param", "gripper.force_n=1,2", "--resume"],
+            &["resume-not-a-sweep: cannot resume: no sweep.json"],
+            ("notes.txt", "not a sweep\n"),
+        ),
+        holding(
+            "resume-another-grid",
+            &["--param", "gripper.force_n=1,2,3", "--resume"],
+            &[
+                "sweep.json: cannot resume: the grid differs",
+                "started with --param gripper.force_n=1,2,",
+                "this one has --param gripper.force_n=1,2,3",
+            ],
+            ("sweep.json", FORCE_1_2_MANIFEST),
+        ),
+        holding(
+            "resume-other-seeds",
+            &[
+                "--param",
+                "gripper.force_n=1,2",
+                "--seeds",
+                "3",
+                "--perturb-position-m",
+                "0.005",
+                "--resume",
+            ],
+            &[
+                "sweep.json: cannot resume: the seed count differs",
+                "started with 1 seed,",
+                "this one has 3 seeds",
+            ],
+            ("sweep.json", FORCE_1_2_MANIFEST),
+        ),
+        holding(
+            "resume-other-overrides",
+            &[
+                "--param",
+                "gripper.force_n=1,2",
+                "--perturb-position-m",
+                "0.005",
+                "--resume",
+            ],
+            &[
+                "sweep.json: cannot resume: the scene's overrides differ",
+                "this one has --set perturb.position_m=0.005",
+            ],
+            ("sweep.json", FORCE_1_2_MANIFEST),
+        ),
+        holding(
+            "resume-not-a-manifest",
+            &["--param", "gripper.force_n=1,2", "--resume"],
+            &["sweep.json: cannot resume: not a sweep manifest"],
+            ("sweep.json", "{\"format\": 1}\n"),
+        ),
+    ]
+}
+
+/// `Some` when `dir` holds exactly the file `holds` names, with its text.
+fn as_it_was(dir: &std::path::Path, holds: Option<(&str, &str)>) -> Option<()> {
+    let (file, text) = holds?;
+    let names: Vec<_> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.file_name()))
+        .collect();
+    let same = names == [file] && std::fs::read_to_string(dir.join(file)).ok()? == text;
+    same.then_some(())
 }
 
 #[test]
@@ -202,6 +346,10 @@ fn every_bad_sweep_argument_exits_2_with_one_line_before_anything_runs() {
     let mut wrong = Vec::new();
     for case in &cases {
         let out_dir = dir.join(case.name);
+        if let Some((file, text)) = case.holds {
+            std::fs::create_dir_all(&out_dir).expect("the case's directory");
+            std::fs::write(out_dir.join(file), text).expect("the case's file");
+        }
         let out = Command::new(env!("CARGO_BIN_EXE_sweep"))
             .current_dir(repo())
             .env_remove("RUST_LOG")
@@ -221,7 +369,7 @@ fn every_bad_sweep_argument_exits_2_with_one_line_before_anything_runs() {
         if stderr.contains("panicked") || stderr.contains("RUST_BACKTRACE") {
             problems.push("panic text".to_string());
         }
-        if out_dir.exists() {
+        if out_dir.exists() && as_it_was(&out_dir, case.holds).is_none() {
             problems.push("it wrote output".to_string());
         }
         let has_all = |l: &&str| case.needles.iter().all(|n| l.contains(n));

@@ -394,3 +394,188 @@ fn the_sweep_plot_labels_every_value_and_round_values_between() {
         assert!(texts.contains(&label), "no x tick {label}: {texts:?}");
     }
 }
+
+/// The grid of the kill test: 2 forces x 3 perturbed seeds of the segregation mission, one
+/// job, so that runs finish one at a time.
+const KILL_ARGS: [&str; 11] = [
+    "--param",
+    "gripper.force_n=1.6,20",
+    "--seeds",
+    "3",
+    "--perturb-position-m",
+    "0.005",
+    "--mission",
+    "segregation",
+    "--jobs",
+    "1",
+    "--quiet",
+];
+
+/// The data rows of `dir`'s `runs.csv` (0 while it has none, or does not exist).
+fn rows_written(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("runs.csv"))
+        .map_or(0, |t| t.matches('\n').count().saturating_sub(1))
+}
+
+/// When to kill the sweep: after `rows` finished runs and `delay_ms` more, drawn from a fixed
+/// seed (a moment inside a run or between two, the same every time the test runs).
+fn kill_moment(seed: u64) -> (usize, u64) {
+    let mut x = seed;
+    let mut next = || {
+        // SplitMix64.
+        x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    (1 + (next() % 3) as usize, next() % 400)
+}
+
+/// The files of `dir`, by name.
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("a directory")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    names
+}
+
+/// Issue 23: a sweep stopped with SIGTERM keeps the runs it finished, says it is partial and
+/// exits 143; `--resume` runs only the rest, and the files are those of a sweep never stopped.
+#[test]
+fn a_sweep_stopped_by_sigterm_resumes_to_the_uninterrupted_outputs() {
+    let whole = scratch("kill-whole");
+    let stopped = scratch("kill-stopped");
+    let with_out = |dir: &Path| -> Vec<String> {
+        let mut args: Vec<String> = KILL_ARGS.iter().map(|a| a.to_string()).collect();
+        args.extend(["--out".to_string(), dir.to_string_lossy().into_owned()]);
+        args
+    };
+    let whole_args = with_out(&whole);
+    let uninterrupted = std::thread::spawn(move || {
+        let args: Vec<&str> = whole_args.iter().map(String::as_str).collect();
+        let out = sweep(&args);
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+    });
+    let (rows, delay_ms) = kill_moment(23);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .current_dir(repo())
+        .args(with_out(&stopped))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("sweep starts");
+    while rows_written(&stopped) < rows {
+        assert!(
+            child.try_wait().ok().flatten().is_none(),
+            "the sweep ended before {rows} runs were written"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(kill.success());
+    let out = child.wait_with_output().expect("the sweep ends");
+    let err = stderr(&out);
+    assert_eq!(code(&out), 143, "{err}");
+    assert!(err.contains("stopped by SIGTERM: partial sweep"), "{err}");
+    let done = rows_written(&stopped);
+    assert!(
+        (rows..6).contains(&done),
+        "{done} runs written, killed after {rows}"
+    );
+    let manifest: serde_json::Value =
+        serde_json::from_str(&read(&stopped.join("sweep.json"))).expect("JSON");
+    assert_eq!(manifest["partial"]["status"], "stopped by SIGTERM");
+    assert_eq!(manifest["partial"]["runs_done"], done);
+    assert_eq!(manifest["partial"]["runs"], 6);
+    let summarized: usize = summary(&stopped)
+        .iter()
+        .map(|(_, runs, _, _)| runs.parse::<usize>().expect("a count"))
+        .sum();
+    assert_eq!(summarized, done, "the partial summary counts the runs done");
+
+    let args = with_out(&stopped);
+    let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
+    args.push("--resume");
+    let out = sweep(&args);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    uninterrupted.join().expect("the uninterrupted sweep");
+    assert_same_outputs(&whole, &stopped);
+    assert_eq!(file_names(&whole), file_names(&stopped));
+}
+
+/// `--resume` refuses a directory started with another grid, seed count or overrides, with
+/// one line, and leaves it as it was; with the same sweep it runs nothing more.
+#[test]
+fn resume_refuses_a_changed_sweep_and_adds_nothing_to_a_complete_one() {
+    let dir = scratch("resume-refused");
+    let dir_text = dir.to_string_lossy().into_owned();
+    // Invalid points: error rows, written without simulating anything.
+    let base = [
+        "--param",
+        "physics.dt_s=0.5,0.6",
+        "--quiet",
+        "--out",
+        &dir_text,
+    ];
+    let out = sweep(&base);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let before: Vec<(String, Vec<u8>)> = file_names(&dir)
+        .into_iter()
+        .map(|f| (f.clone(), std::fs::read(dir.join(&f)).expect("a file")))
+        .collect();
+    let changed: [(&[&str], &str); 3] = [
+        (
+            &["--param", "physics.dt_s=0.5,0.7"],
+            "the grid differs: the sweep was started with --param physics.dt_s=0.5,0.6, this \
+             one has --param physics.dt_s=0.5,0.7",
+        ),
+        (
+            &[
+                "--param",
+                "physics.dt_s=0.5,0.6",
+                "--seeds",
+                "2",
+                "--perturb-position-m",
+                "0.005",
+            ],
+            "the seed count differs",
+        ),
+        (
+            &[
+                "--param",
+                "physics.dt_s=0.5,0.6",
+                "--set",
+                "gripper.force_n=3",
+            ],
+            "the scene's overrides differ",
+        ),
+    ];
+    for (args, message) in changed {
+        let mut args = args.to_vec();
+        args.extend(["--resume", "--quiet", "--out", &dir_text]);
+        let out = sweep(&args);
+        let err = stderr(&out);
+        assert_eq!(code(&out), 2, "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        let file = dir.join("sweep.json");
+        let want = format!("sweep: {}: cannot resume: {message}", file.display());
+        assert!(err.starts_with(&want), "{args:?}: {err}");
+    }
+    let mut same = base.to_vec();
+    same.push("--resume");
+    let out = sweep(&same);
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    // Nothing to run: every file is as it was, wall times included (read back and rewritten).
+    for (file, bytes) in &before {
+        let now = std::fs::read(dir.join(file)).expect("a file");
+        assert_eq!(&now, bytes, "{file} changed");
+    }
+    assert_eq!(file_names(&dir).len(), before.len());
+}

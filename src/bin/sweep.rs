@@ -14,9 +14,9 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sweep::{
-    Manifest, Outcome, Param, PointSummary, RunRow, Shard, SweepError, SweepSpec, THRESHOLD_FILE,
-    ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, run_plan,
-    summarize, threshold_json, write_outputs,
+    Journal, Outcome, Param, RunRow, Shard, Stop, SweepError, SweepSpec, THRESHOLD_FILE,
+    ThresholdSpec, ThresholdStatus, find_thresholds, format_number, merge, plan, signal_name,
+    summarize, summary_table, threshold_json, write_outputs,
 };
 use ur5cell::{
     EXIT_COULD_NOT_RUN, EXIT_FAIL, EXIT_PASS, SceneArgs, exit_could_not_run, init_logging,
@@ -30,8 +30,10 @@ Exit codes:
      and, with --find-threshold, every search found a threshold
   1  a --find-threshold range did not bracket a threshold
   2  the sweep could not run: bad argument, unknown key, scene that does not load,
-     unwritable output, shards that do not merge, or a bad environment variable; one line
-     per problem on stderr
+     unwritable output, shards that do not merge, a --resume of a directory that holds
+     another sweep, or a bad environment variable; one line per problem on stderr
+  130, 143  stopped by SIGINT, SIGTERM: the runs done are in DIR, its sweep.json says
+     partial; --resume runs the rest (a second signal ends the sweep at once)
 
 Environment:
   RUST_LOG      log filter on stderr (tracing EnvFilter: a level such as debug, or
@@ -45,8 +47,9 @@ Environment:
 ///
 /// Seed k of every grid point is k (0..N): the same seed gives the same start perturbation
 /// (`[perturb]`) at every point. Writes DIR/runs.csv, DIR/summary.csv (Wilson 95% intervals),
-/// DIR/success.svg and DIR/success.png and DIR/sweep.json; identical for any --jobs and for
-/// shards merged, except the wall_time_s column.
+/// DIR/success.svg and DIR/success.png and DIR/sweep.json; identical for any --jobs, for
+/// shards merged and for a stopped sweep resumed, except the wall_time_s column. runs.csv
+/// grows a line per finished run (rewritten in grid order at the end).
 #[derive(Debug, Parser)]
 #[command(
     name = "sweep",
@@ -142,6 +145,11 @@ struct RunArgs {
     /// keys (default: the broad default distribution)
     #[arg(long, value_name = "FILE.toml", requires = "random_scenes")]
     random_spec: Option<PathBuf>,
+
+    /// Finish the sweep in --out DIR that was stopped: run only its missing (point, seed)
+    /// pairs; refused unless DIR holds this very sweep (scene, overrides, grid, seeds, shard)
+    #[arg(long, conflicts_with = "find_threshold")]
+    resume: bool,
 
     /// Print nothing but errors and warnings (no table, no progress bar)
     #[arg(long)]
@@ -256,10 +264,13 @@ fn progress(len: usize, quiet: bool) -> ProgressBar {
 }
 
 fn run_grid(args: &RunArgs, plan: &sweep::Plan, jobs: usize) -> Result<i32, SweepError> {
+    let journal = Journal::open(plan, &args.out, args.resume)?;
+    let stop = Stop::on_signals()?;
     let bar = progress(plan.runs(), args.quiet);
+    bar.set_position(journal.resumed() as u64);
     let passes = AtomicUsize::new(0);
     let wall = Instant::now();
-    let rows = run_plan(plan, jobs, &|row: &RunRow| {
+    let done = journal.run(jobs, &stop, &|row: &RunRow| {
         if row.outcome == Outcome::Pass {
             passes.fetch_add(1, Ordering::Relaxed);
         }
@@ -268,29 +279,44 @@ fn run_grid(args: &RunArgs, plan: &sweep::Plan, jobs: usize) -> Result<i32, Swee
     })?;
     bar.finish_and_clear();
     let wall_s = wall.elapsed().as_secs_f64();
-    let manifest = Manifest::new(&plan.spec, plan.grid.len(), plan.shard);
-    let (files, warnings) = write_outputs(&args.out, &manifest, &rows)?;
-    for w in &warnings {
+    for w in &done.warnings {
         warn(w);
     }
+    let ran = done.rows.len() - done.resumed;
     if !args.quiet {
-        print_summary(&manifest, &summarize(&rows));
+        print!("{}", summary_table(&done.manifest, &summarize(&done.rows)));
         let shard = plan
             .shard
             .map(|s| format!(" (shard {s})"))
             .unwrap_or_default();
+        let resumed = match done.resumed {
+            0 => String::new(),
+            n => format!(" (and {n} resumed)"),
+        };
         println!(
-            "{} runs{shard} in {wall_s:.1} s wall on {jobs} job{}; wrote {}",
-            rows.len(),
+            "{ran} runs{shard}{resumed} in {wall_s:.1} s wall on {jobs} job{}; wrote {}",
             if jobs == 1 { "" } else { "s" },
-            files
+            done.files
                 .iter()
                 .map(|f| f.display().to_string())
                 .collect::<Vec<_>>()
                 .join(", ")
         );
     }
-    Ok(EXIT_PASS)
+    Ok(match done.stopped {
+        None => EXIT_PASS,
+        Some(signal) => {
+            warn(&format!(
+                "stopped by {}: partial sweep, {} of {} runs done, written to {} \
+                 (its sweep.json says partial); finish it with --resume",
+                signal_name(signal),
+                done.rows.len(),
+                plan.runs(),
+                args.out.display()
+            ));
+            128 + signal
+        }
+    })
 }
 
 fn merge_shards(args: &MergeArgs) -> Result<i32, SweepError> {
@@ -300,7 +326,7 @@ fn merge_shards(args: &MergeArgs) -> Result<i32, SweepError> {
         warn(w);
     }
     if !args.quiet {
-        print_summary(&manifest, &summarize(&rows));
+        print!("{}", summary_table(&manifest, &summarize(&rows)));
         println!(
             "merged {} shard{} ({} runs); wrote {}",
             args.dirs.len(),
@@ -314,62 +340,6 @@ fn merge_shards(args: &MergeArgs) -> Result<i32, SweepError> {
         );
     }
     Ok(EXIT_PASS)
-}
-
-/// The summary as a table on stdout.
-fn print_summary(manifest: &Manifest, summaries: &[PointSummary]) {
-    let mut out = std::io::stdout().lock();
-    let keys: Vec<&str> = manifest
-        .spec
-        .params
-        .iter()
-        .map(|p| p.key.as_str())
-        .collect();
-    let widths: Vec<usize> = keys
-        .iter()
-        .enumerate()
-        .map(|(i, k)| {
-            summaries
-                .iter()
-                .filter_map(|s| s.values.get(i).map(|v| v.chars().count()))
-                .chain([k.chars().count()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let mut head = String::new();
-    for (k, w) in keys.iter().zip(&widths) {
-        head.push_str(&format!("{k:<w$}  "));
-    }
-    let _ = writeln!(
-        out,
-        "{head}{:>5} {:>8} {:>6} {:>7}  {:<16}  failures",
-        "runs", "distinct", "passes", "success", "95% interval"
-    );
-    for s in summaries {
-        let mut line = String::new();
-        for (v, w) in s.values.iter().zip(&widths) {
-            line.push_str(&format!("{v:<w$}  "));
-        }
-        let _ = writeln!(
-            out,
-            "{line}{:>5} {:>8} {:>6} {:>7.2}  [{:.2}, {:.2}]      {}",
-            s.runs,
-            s.distinct_runs,
-            s.passes,
-            s.success_rate(),
-            s.interval.0,
-            s.interval.1,
-            s.failure_kinds_text()
-        );
-    }
-    if summaries.iter().any(|s| s.distinct_runs < s.runs) {
-        let _ = writeln!(
-            out,
-            "(the 95% interval counts distinct runs: seeds with the same state_hash ran the same \
-             simulation and are one sample)"
-        );
-    }
 }
 
 fn search(

@@ -13,17 +13,22 @@
 //! `success.png` and the manifest `sweep.json`; [`merge`] combines the outputs of shards
 //! ([`Shard`], `I/N`: grid point `i` belongs to shard `i % N + 1`) into the output of the
 //! whole grid, byte for byte. [`find_thresholds`] bisects one key for the smallest value that
-//! passes every seed.
+//! passes every seed. [`Journal`] runs a plan into a directory that loses nothing when the
+//! sweep is stopped ([`Stop`], set by SIGINT / SIGTERM): `runs.csv` grows a line per finished
+//! run, a stopped sweep writes what it has marked partial, and `--resume` runs the rest.
 //!
 //! It knows nothing of the command line's flags, progress bars or exit codes: it returns data
 //! and writes only the files it is asked to.
 
 mod csv;
 mod exec;
+mod journal;
 mod output;
 mod plot;
 mod stats;
+mod stop;
 mod summary;
+mod table;
 mod threshold;
 mod values;
 
@@ -34,12 +39,15 @@ use serde::{Deserialize, Serialize};
 
 pub use csv::parse_csv;
 pub use exec::{Outcome, RunRow, run_one, run_plan};
+pub use journal::{Finished, Journal};
 pub use output::{
     RUNS_FILE, SUMMARY_FILE, merge, parse_runs_csv, runs_csv, summary_csv, write_outputs,
 };
 pub use plot::{PLOT_PNG_FILE, PLOT_SVG_FILE, plot_png, plot_svg};
 pub use stats::{WILSON_Z_95, wilson_interval};
-pub use summary::{MANIFEST_FILE, Manifest, PointSummary, summarize};
+pub use stop::{SIGINT, SIGTERM, Stop, signal_name};
+pub use summary::{MANIFEST_FILE, Manifest, Partial, PointSummary, summarize};
+pub use table::summary_table;
 pub use threshold::{
     Bisection, Probe, THRESHOLD_FILE, ThresholdResult, ThresholdSpec, ThresholdStatus, bisect,
     find_thresholds, threshold_json,
@@ -107,6 +115,20 @@ pub enum SweepError {
         /// The plot file.
         path: PathBuf,
         /// What went wrong.
+        why: String,
+    },
+    /// `--resume` of a directory that does not hold this sweep (or no sweep at all).
+    #[error("{}: cannot resume: {why}", path.display())]
+    Resume {
+        /// The directory or file that says so.
+        path: PathBuf,
+        /// What differs, or what is missing.
+        why: String,
+    },
+    /// SIGINT and SIGTERM could not be caught.
+    #[error("cannot catch signals: {why}")]
+    Signals {
+        /// The signal and what the operating system said.
         why: String,
     },
     /// The worker threads could not be started.

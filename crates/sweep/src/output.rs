@@ -53,24 +53,34 @@ fn run_columns() -> Vec<&'static str> {
 /// `runs.csv`: a header and one row per run, in the order given.
 pub fn runs_csv(params: &[Param], rows: &[RunRow]) -> Result<String, SweepError> {
     let head = header(params, &run_columns());
-    let body = rows.iter().map(|r| {
-        let mut fields = vec![r.point.to_string()];
-        fields.extend(r.values.iter().cloned());
-        fields.extend([
-            r.seed.to_string(),
-            r.outcome.as_str().to_string(),
-            r.failures.join(" "),
-            opt_fixed(r.worst_xy_error_mm, 3),
-            opt_fixed(r.worst_z_error_mm, 3),
-            opt_fixed(r.sim_time_s, 3),
-            r.steps.map(|s| s.to_string()).unwrap_or_default(),
-            r.state_hash.clone(),
-            r.detail.clone(),
-            format!("{:.3}", r.wall_time_s),
-        ]);
-        fields
-    });
-    write_csv(RUNS_FILE, std::iter::once(head).chain(body))
+    write_csv(
+        RUNS_FILE,
+        std::iter::once(head).chain(rows.iter().map(run_fields)),
+    )
+}
+
+/// One row of `runs.csv`, with its line end: what a running sweep appends as a run finishes
+/// (the header and the rows' lines, one after the other, are [`runs_csv`]'s text).
+pub(crate) fn runs_csv_line(row: &RunRow) -> Result<String, SweepError> {
+    write_csv(RUNS_FILE, [run_fields(row)])
+}
+
+fn run_fields(r: &RunRow) -> Vec<String> {
+    let mut fields = vec![r.point.to_string()];
+    fields.extend(r.values.iter().cloned());
+    fields.extend([
+        r.seed.to_string(),
+        r.outcome.as_str().to_string(),
+        r.failures.join(" "),
+        opt_fixed(r.worst_xy_error_mm, 3),
+        opt_fixed(r.worst_z_error_mm, 3),
+        opt_fixed(r.sim_time_s, 3),
+        r.steps.map(|s| s.to_string()).unwrap_or_default(),
+        r.state_hash.clone(),
+        r.detail.clone(),
+        format!("{:.3}", r.wall_time_s),
+    ]);
+    fields
 }
 
 /// A row of `runs.csv` without the parameters' values, read by column name.
@@ -202,16 +212,24 @@ pub fn summary_csv(params: &[Param], summaries: &[PointSummary]) -> Result<Strin
     write_csv(SUMMARY_FILE, std::iter::once(head).chain(body))
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    std::fs::write(path, bytes).map_err(|source| SweepError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+/// Writes `bytes` to `path` whole or not at all: into `path` with `.part` added, renamed
+/// over `path` once written, so a kill while writing leaves the old file.
+pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let mut part = path.as_os_str().to_owned();
+    part.push(".part");
+    let part = PathBuf::from(part);
+    std::fs::write(&part, bytes)
+        .and_then(|()| std::fs::rename(&part, path))
+        .map_err(|source| SweepError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// Writes `sweep.json`, `runs.csv`, `summary.csv`, `success.svg` and `success.png` into `dir`
 /// (created if needed) and returns the files written and any warnings (a PNG without text
-/// when no font was found).
+/// when no font was found). The manifest is written last (though listed first): a directory
+/// whose manifest says complete has every other file.
 pub fn write_outputs(
     dir: &Path,
     manifest: &Manifest,
@@ -234,7 +252,6 @@ pub fn write_outputs(
         path: dir.join(MANIFEST_FILE),
         source: std::io::Error::other(e),
     })?;
-    put(MANIFEST_FILE, (json + "\n").as_bytes())?;
     put(RUNS_FILE, runs_csv(params, rows)?.as_bytes())?;
     put(SUMMARY_FILE, summary_csv(params, &summaries)?.as_bytes())?;
     let svg = plot_svg(manifest, &summaries).map_err(|why| SweepError::Plot {
@@ -247,10 +264,13 @@ pub fn write_outputs(
         why,
     })?;
     put(PLOT_PNG_FILE, &png)?;
+    let path = dir.join(MANIFEST_FILE);
+    write(&path, (json + "\n").as_bytes())?;
+    files.insert(0, path);
     Ok((files, warnings))
 }
 
-fn read(path: &Path) -> Result<String, SweepError> {
+pub(crate) fn read(path: &Path) -> Result<String, SweepError> {
     std::fs::read_to_string(path).map_err(|source| SweepError::Io {
         path: path.to_path_buf(),
         source,
@@ -274,6 +294,15 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<RunRow>), SweepError> {
                 "{}: format {}, this sweep reads {MANIFEST_FORMAT}",
                 path.display(),
                 manifest.format
+            )));
+        }
+        if let Some(p) = &manifest.partial {
+            return Err(bad(format!(
+                "{} is a partial sweep ({}: {} of {} runs): finish it with `sweep --resume`",
+                dir.display(),
+                p.status,
+                p.runs_done,
+                p.runs
             )));
         }
         let shard = match manifest.shard {

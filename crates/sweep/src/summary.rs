@@ -26,6 +26,26 @@ pub struct Manifest {
     pub points: usize,
     /// The slice of the grid the directory holds; `None`: all of it.
     pub shard: Option<Shard>,
+    /// Present while the directory holds only some of the runs (a sweep running, or stopped
+    /// early); absent once every run is done, so a complete sweep's manifest is the same
+    /// whether it was ever stopped and resumed or not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partial: Option<Partial>,
+}
+
+/// What a partial sweep directory holds, and what `--resume` checks before adding to it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Partial {
+    /// `running` (the sweep is running, or was killed before it could say more) or
+    /// `stopped by SIGTERM` (or `SIGINT`): the runs done then are in `runs.csv`.
+    pub status: String,
+    /// Runs in `runs.csv` when the manifest was written.
+    pub runs_done: usize,
+    /// Runs of the directory's grid (or shard) when complete.
+    pub runs: usize,
+    /// A fingerprint of the scenes the runs ran (every grid point's scene as loaded, hex):
+    /// a resumed sweep must run the same ones.
+    pub scenes: String,
 }
 
 impl Manifest {
@@ -36,6 +56,7 @@ impl Manifest {
             spec: spec.clone(),
             points,
             shard,
+            partial: None,
         }
     }
 }
