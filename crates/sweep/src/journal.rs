@@ -467,6 +467,14 @@ mod tests {
         for file in [RUNS_FILE, SUMMARY_FILE, PLOT_SVG_FILE, PLOT_PNG_FILE] {
             assert!(dir.join(file).is_file(), "no {file}");
         }
+        let merged = crate::merge(std::slice::from_ref(&dir))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            merged.contains("is a partial sweep (stopped by SIGINT: 0 of 4 runs)"),
+            "{merged}"
+        );
 
         let journal = Journal::open(&plan, &dir, true).expect("resumes");
         assert_eq!(journal.resumed(), 0);

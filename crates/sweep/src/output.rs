@@ -277,6 +277,20 @@ pub(crate) fn read(path: &Path) -> Result<String, SweepError> {
     })
 }
 
+/// A shard that is not complete cannot be merged.
+fn refuse_partial(dir: &Path, manifest: &Manifest) -> Result<(), SweepError> {
+    match &manifest.partial {
+        None => Ok(()),
+        Some(p) => Err(SweepError::Merge(format!(
+            "{} is a partial sweep ({}: {} of {} runs): finish it with `sweep --resume`",
+            dir.display(),
+            p.status,
+            p.runs_done,
+            p.runs
+        ))),
+    }
+}
+
 /// Reads the shard outputs in `dirs` (each written by a `--shard I/N` sweep) and returns the
 /// manifest and rows of the whole grid, rows in grid order, as one unsharded sweep would have
 /// written them. Fails unless the shards are of the same sweep and are exactly 1..=N.
@@ -296,15 +310,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<RunRow>), SweepError> {
                 manifest.format
             )));
         }
-        if let Some(p) = &manifest.partial {
-            return Err(bad(format!(
-                "{} is a partial sweep ({}: {} of {} runs): finish it with `sweep --resume`",
-                dir.display(),
-                p.status,
-                p.runs_done,
-                p.runs
-            )));
-        }
+        refuse_partial(dir, &manifest)?;
         let shard = match manifest.shard {
             Some(s) => s,
             None if dirs.len() == 1 => Shard { index: 1, count: 1 },
