@@ -13,6 +13,7 @@
 
 pub mod cell;
 pub mod convert;
+mod describe;
 pub mod description;
 mod linkage;
 mod plant;

@@ -95,7 +95,7 @@ impl Cell {
             let frame_from_collider =
                 world_from_frame.inverse() * world_from_body * body_from_collider;
             for (collider_from_shape, shape) in
-                crate::snapshot::describe_collider(collider.shape(), true)
+                crate::describe::describe_collider(collider.shape(), true)
             {
                 parts.push(geometry::RobotPart {
                     link: part.link.clone(),
