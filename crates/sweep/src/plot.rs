@@ -21,11 +21,9 @@ use std::ops::Range;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters_backend::{
-    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
-};
 
-use viz::chart::{FONT, encode_png, palette};
+use viz::chart::ticks::{label_rows, log_ticks, nice_ticks};
+use viz::chart::{Chart, FONT, Figure, Text, err, palette, render_png, render_svg};
 
 use crate::summary::{Manifest, PointSummary};
 
@@ -67,19 +65,25 @@ fn series_colour(i: usize) -> RGBColor {
     palette(SERIES_COLOURS[i % SERIES_COLOURS.len()])
 }
 
+/// The success plot of a sweep, as a [`Figure`].
+struct SuccessPlot<'a> {
+    manifest: &'a Manifest,
+    summaries: &'a [PointSummary],
+}
+
+impl Figure for SuccessPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(area, self.manifest, self.summaries)
+    }
+}
+
 /// Draws the SVG plot.
 pub fn plot_svg(manifest: &Manifest, summaries: &[PointSummary]) -> Result<String, String> {
-    let mut svg = String::new();
-    {
-        let backend = TextBackend {
-            inner: SVGBackend::with_string(&mut svg, SIZE),
-            text: Text::Estimate,
-        };
-        let root = backend.into_drawing_area();
-        draw(&root, manifest, summaries)?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(svg)
+    let plot = SuccessPlot {
+        manifest,
+        summaries,
+    };
+    render_svg(&plot, SIZE, Text::Estimate)
 }
 
 /// Draws the PNG plot; the warnings say when it has no text (no font found).
@@ -108,133 +112,11 @@ fn png_with(
     manifest: &Manifest,
     summaries: &[PointSummary],
 ) -> Result<Vec<u8>, String> {
-    let (w, h) = SIZE;
-    let mut rgb = vec![255u8; w as usize * h as usize * 3];
-    {
-        let backend = TextBackend {
-            inner: BitMapBackend::with_buffer(&mut rgb, SIZE),
-            text,
-        };
-        let root = backend.into_drawing_area();
-        draw(&root, manifest, summaries)?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    encode_png(&rgb, (w, h)).map_err(|e| e.to_string())
-}
-
-/// How a [`TextBackend`] handles text.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Text {
-    /// Lay out and draw with the registered font.
-    Font,
-    /// Lay out with a fixed estimate, draw with the inner backend (SVG writes `<text>`).
-    Estimate,
-    /// Lay out with a fixed estimate, draw nothing (a bitmap without a font).
-    Skip,
-}
-
-/// A backend that forwards everything to `inner` but text, which it lays out and draws as
-/// [`Text`] says.
-struct TextBackend<B> {
-    inner: B,
-    text: Text,
-}
-
-/// The box of `text` at `size` px, from a fixed glyph-width estimate.
-fn estimated_size(text: &str, size: f64) -> (u32, u32) {
-    let em = size / 1.24;
-    let width = 0.56 * em * text.chars().count() as f64;
-    (width.round().max(0.0) as u32, em.round().max(0.0) as u32)
-}
-
-impl<B: DrawingBackend> DrawingBackend for TextBackend<B> {
-    type ErrorType = B::ErrorType;
-
-    fn get_size(&self) -> (u32, u32) {
-        self.inner.get_size()
-    }
-    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.ensure_prepared()
-    }
-    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.present()
-    }
-    fn draw_pixel(
-        &mut self,
-        point: BackendCoord,
-        color: BackendColor,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_pixel(point, color)
-    }
-    fn draw_line<S: BackendStyle>(
-        &mut self,
-        from: BackendCoord,
-        to: BackendCoord,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_line(from, to, style)
-    }
-    fn draw_rect<S: BackendStyle>(
-        &mut self,
-        upper_left: BackendCoord,
-        bottom_right: BackendCoord,
-        style: &S,
-        fill: bool,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_rect(upper_left, bottom_right, style, fill)
-    }
-    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        path: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_path(path, style)
-    }
-    fn draw_circle<S: BackendStyle>(
-        &mut self,
-        center: BackendCoord,
-        radius: u32,
-        style: &S,
-        fill: bool,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_circle(center, radius, style, fill)
-    }
-    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        vert: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.fill_polygon(vert, style)
-    }
-    fn draw_text<S: BackendTextStyle>(
-        &mut self,
-        text: &str,
-        style: &S,
-        pos: BackendCoord,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        match self.text {
-            Text::Skip => Ok(()),
-            Text::Font | Text::Estimate => self.inner.draw_text(text, style, pos),
-        }
-    }
-    fn estimate_text_size<S: BackendTextStyle>(
-        &self,
-        text: &str,
-        style: &S,
-    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
-        match self.text {
-            Text::Font => self.inner.estimate_text_size(text, style),
-            Text::Estimate | Text::Skip => Ok(estimated_size(text, style.size())),
-        }
-    }
-    fn blit_bitmap(
-        &mut self,
-        pos: BackendCoord,
-        size: (u32, u32),
-        src: &[u8],
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.blit_bitmap(pos, size, src)
-    }
+    let plot = SuccessPlot {
+        manifest,
+        summaries,
+    };
+    render_png(&plot, SIZE, text)
 }
 
 /// How the first parameter's values map to x.
@@ -281,18 +163,7 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
         .iter()
         .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
         .collect();
-    let axis = match &numbers {
-        Some(xs) if !xs.is_empty() => {
-            let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            if lo > 0.0 && hi / lo >= LOG_AXIS_RATIO {
-                Axis::Log
-            } else {
-                Axis::Linear
-            }
-        }
-        _ => Axis::Categories,
-    };
+    let axis = axis_of(numbers.as_deref());
     let x_of = |i: usize| -> f64 {
         match (&numbers, axis) {
             (Some(xs), Axis::Log) => xs.get(i).map_or(0.0, |x| x.log10()),
@@ -325,6 +196,55 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
     if let Some(numbers) = &numbers {
         shorten_labels(&mut distinct, numbers, &first);
     }
+    let ticks = ticks(axis, &x_range, lo..hi, distinct, first.len());
+    let series = series(manifest, summaries, &first, &x_of);
+    Layout {
+        axis,
+        x_range,
+        ticks,
+        series,
+    }
+}
+
+/// A log axis when the values (all positive) span a factor of [`LOG_AXIS_RATIO`] or more, a
+/// linear one for other numbers, categories when a value is not a number.
+fn axis_of(numbers: Option<&[f64]>) -> Axis {
+    match numbers {
+        Some(xs) if !xs.is_empty() => {
+            let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            if lo > 0.0 && hi / lo >= LOG_AXIS_RATIO {
+                Axis::Log
+            } else {
+                Axis::Linear
+            }
+        }
+        _ => Axis::Categories,
+    }
+}
+
+/// Round values (1, 2, 5 times a power of ten) between `lo` and `hi` on `axis`, labelled.
+fn round_ticks(axis: Axis, lo: f64, hi: f64) -> Vec<(f64, String)> {
+    match axis {
+        Axis::Categories => Vec::new(),
+        Axis::Linear => nice_ticks(lo, hi)
+            .into_iter()
+            .map(|t| (t, super::values::format_number(t)))
+            .collect(),
+        Axis::Log => log_ticks(lo, hi, MAX_VALUE_TICKS, &super::values::format_number),
+    }
+}
+
+/// The x ticks, majors first, each kind in x order: `distinct` is (x, label) of each distinct
+/// value of the first parameter, `values` the count of its values, `span` the values' range
+/// and `x_range` the axis'.
+fn ticks(
+    axis: Axis,
+    x_range: &Range<f64>,
+    span: Range<f64>,
+    distinct: Vec<(f64, String)>,
+    values: usize,
+) -> Vec<Tick> {
     let major = |(x, label): (f64, String)| Tick {
         x,
         label,
@@ -332,14 +252,7 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
     };
     let mut ticks: Vec<Tick> = if distinct.len() <= MAX_VALUE_TICKS {
         // Every value, and the round values in the whole visible range between them.
-        let round = match axis {
-            Axis::Categories => Vec::new(),
-            Axis::Linear => nice_ticks(x_range.start, x_range.end)
-                .into_iter()
-                .map(|t| (t, super::values::format_number(t)))
-                .collect(),
-            Axis::Log => log_ticks(x_range.start, x_range.end),
-        };
+        let round = round_ticks(axis, x_range.start, x_range.end);
         let close = 1e-9 * (x_range.end - x_range.start).abs().max(1e-300);
         let minor: Vec<Tick> = round
             .into_iter()
@@ -351,41 +264,41 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
             })
             .collect();
         distinct.into_iter().map(major).chain(minor).collect()
+    } else if axis == Axis::Categories {
+        let every = values.div_ceil(MAX_VALUE_TICKS);
+        distinct
+            .into_iter()
+            .step_by(every.max(1))
+            .map(major)
+            .collect()
     } else {
-        match axis {
-            Axis::Categories => {
-                let every = first.len().div_ceil(MAX_VALUE_TICKS);
-                distinct
-                    .into_iter()
-                    .step_by(every.max(1))
-                    .map(major)
-                    .collect()
-            }
-            Axis::Linear | Axis::Log => {
-                let round = match axis {
-                    Axis::Log => log_ticks(lo, hi),
-                    _ => nice_ticks(lo, hi)
-                        .into_iter()
-                        .map(|t| (t, super::values::format_number(t)))
-                        .collect(),
-                };
-                // The first and last values too, as lighter ticks where their labels fit.
-                let ends = [distinct.first(), distinct.last()]
-                    .into_iter()
-                    .flatten()
-                    .filter(|(x, _)| round.iter().all(|(r, _)| r != x))
-                    .map(|(x, label)| Tick {
-                        x: *x,
-                        label: label.clone(),
-                        major: false,
-                    })
-                    .collect::<Vec<_>>();
-                round.into_iter().map(major).chain(ends).collect()
-            }
-        }
+        let round = round_ticks(axis, span.start, span.end);
+        // The first and last values too, as lighter ticks where their labels fit.
+        let ends = [distinct.first(), distinct.last()]
+            .into_iter()
+            .flatten()
+            .filter(|(x, _)| round.iter().all(|(r, _)| r != x))
+            .map(|(x, label)| Tick {
+                x: *x,
+                label: label.clone(),
+                major: false,
+            })
+            .collect::<Vec<_>>();
+        round.into_iter().map(major).chain(ends).collect()
     };
     ticks.sort_by(|a, b| b.major.cmp(&a.major).then(a.x.total_cmp(&b.x)));
+    ticks
+}
 
+/// One series per combination of the other parameters' values, its points in x order
+/// (`first`: the first parameter's values; `x_of`: the x of its value `i`).
+fn series(
+    manifest: &Manifest,
+    summaries: &[PointSummary],
+    first: &[String],
+    x_of: &dyn Fn(usize) -> f64,
+) -> Vec<Series> {
+    let params = &manifest.spec.params;
     let mut series: Vec<Series> = Vec::new();
     let digit_of_first = |values: &[String]| -> usize {
         values
@@ -414,12 +327,7 @@ fn layout(manifest: &Manifest, summaries: &[PointSummary]) -> Layout {
     for Series { points, .. } in &mut series {
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    Layout {
-        axis,
-        x_range,
-        ticks,
-        series,
-    }
+    series
 }
 
 /// Rounds the long labels of `distinct` ((x, label) of each distinct value; `numbers[i]` is
@@ -468,44 +376,6 @@ fn round_to(x: f64, digits: usize) -> String {
     super::values::format_number(rounded)
 }
 
-/// About 8 ticks at 1, 2 or 5 times a power of ten.
-fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = hi - lo;
-    if span <= 0.0 || !span.is_finite() {
-        return vec![lo];
-    }
-    let raw = span / 8.0;
-    let magnitude = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * magnitude)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * magnitude);
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    (first..=last).map(|i| i as f64 * step).collect()
-}
-
-/// Ticks at 1, 2 and 5 times the powers of ten between 10^lo and 10^hi (x = log10 value),
-/// or only at the powers of ten when that is too many.
-fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
-    let decades = (lo.floor() as i32)..=(hi.ceil() as i32);
-    let at = |mantissas: &[f64]| -> Vec<(f64, String)> {
-        decades
-            .clone()
-            .flat_map(|d| mantissas.iter().map(move |m| m * 10f64.powi(d)))
-            .map(|v| (v.log10(), super::values::format_number(v)))
-            .filter(|(x, _)| *x >= lo - 1e-9 && *x <= hi + 1e-9)
-            .collect()
-    };
-    let fine = at(&[1.0, 2.0, 5.0]);
-    if fine.len() <= MAX_VALUE_TICKS {
-        fine
-    } else {
-        at(&[1.0])
-    }
-}
-
 /// Each tick of `data` as (pixel x, label width, major) on a plot `width` px wide (without
 /// the legend), `widths` being the labels' widths.
 fn tick_boxes(data: &Layout, width: i32, widths: &[i32]) -> Vec<(i32, i32, bool)> {
@@ -523,45 +393,13 @@ fn tick_boxes(data: &Layout, width: i32, widths: &[i32]) -> Vec<(i32, i32, bool)
 }
 
 /// The row of each tick's label, for `ticks` as (pixel x of the tick, label width px, major),
-/// the majors first in x order: a major label goes in the first of [`MAX_TICK_ROWS`] rows
-/// where it does not touch the previous one (in the row that ends first when none has room);
-/// a lighter tick's label goes in the first row only, and only where it touches no other
-/// label at all (else `None`: a mark without a label).
+/// the majors first in x order, in up to [`MAX_TICK_ROWS`] rows (`viz::chart::ticks::label_rows`).
 fn tick_rows(ticks: &[(i32, i32, bool)]) -> Vec<Option<usize>> {
-    let mut row_end = [i32::MIN; MAX_TICK_ROWS];
-    let mut taken: Vec<(i32, i32)> = Vec::new();
-    ticks
-        .iter()
-        .map(|&(x, width, major)| {
-            let (left, right) = (x - width / 2, x + width - width / 2);
-            if major {
-                let row = (0..MAX_TICK_ROWS)
-                    .find(|r| row_end[*r].saturating_add(TICK_GAP_PX) <= left)
-                    .or_else(|| (0..MAX_TICK_ROWS).min_by_key(|r| row_end[*r]))
-                    .unwrap_or(0);
-                row_end[row] = right;
-                taken.push((left, right));
-                Some(row)
-            } else {
-                let clear = taken
-                    .iter()
-                    .all(|(l, r)| right + TICK_GAP_PX <= *l || *r + TICK_GAP_PX <= left);
-                clear.then(|| {
-                    taken.push((left, right));
-                    0
-                })
-            }
-        })
-        .collect()
+    label_rows(ticks, MAX_TICK_ROWS, TICK_GAP_PX)
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    manifest: &Manifest,
-    summaries: &[PointSummary],
-) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let data = layout(manifest, summaries);
+/// The plot's title: the swept key, the scene, the missions and the seeds per point.
+fn title(manifest: &Manifest, summaries: &[PointSummary]) -> String {
     let spec = &manifest.spec;
     let key = spec.params.first().map_or("scene", |p| p.key.as_str());
     let scene = spec
@@ -586,11 +424,25 @@ fn draw<DB: DrawingBackend>(
     } else {
         String::new()
     };
-    let title = format!(
+    format!(
         "success rate vs {key} ({scene}{missions}, {} seed{} per point{repeats})",
         spec.seeds,
         if spec.seeds == 1 { "" } else { "s" }
-    );
+    )
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    manifest: &Manifest,
+    summaries: &[PointSummary],
+) -> Result<(), String> {
+    let data = layout(manifest, summaries);
+    let key = manifest
+        .spec
+        .params
+        .first()
+        .map_or("scene", |p| p.key.as_str());
+    let title = title(manifest, summaries);
     root.fill(&WHITE).map_err(err)?;
     let legend_style = TextStyle::from((FAMILY, 13).into_font())
         .color(&BLACK)
@@ -642,11 +494,26 @@ fn draw<DB: DrawingBackend>(
         .label_style((FAMILY, 14))
         .draw()
         .map_err(err)?;
+    draw_ticks(root, &mut chart, &data, &rows, &tick_style)?;
+    draw_lines(&mut chart, &data)?;
+    if data.series.len() > 1 {
+        draw_key(root, &chart, &data, &legend_style)?;
+    }
+    Ok(())
+}
 
+/// The x ticks: a grid line per major one, the marks, and the labels in their `rows`.
+fn draw_ticks<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'a, DB>,
+    data: &Layout,
+    rows: &[Option<usize>],
+    tick_style: &TextStyle<'_>,
+) -> Result<(), String> {
     let grid_colour = RGBColor(220, 220, 220);
     let minor_colour = RGBColor(110, 110, 110);
     let minor_style = tick_style.color(&minor_colour);
-    for (tick, row) in data.ticks.iter().zip(&rows) {
+    for (tick, row) in data.ticks.iter().zip(rows) {
         let (px, py) = chart.backend_coord(&(tick.x, -0.02));
         if tick.major {
             chart
@@ -667,16 +534,19 @@ fn draw<DB: DrawingBackend>(
         root.draw(&PathElement::new(vec![(px, py), (px, py + length)], colour))
             .map_err(err)?;
         if let Some(r) = row {
-            let style = if tick.major {
-                &tick_style
-            } else {
-                &minor_style
-            };
+            let style = if tick.major { tick_style } else { &minor_style };
             root.draw_text(&tick.label, style, (px, py + 8 + TICK_ROW_PX * *r as i32))
                 .map_err(err)?;
         }
     }
+    Ok(())
+}
 
+/// Each series: its Wilson band, its line and its points.
+fn draw_lines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    data: &Layout,
+) -> Result<(), String> {
     for (i, Series { points, .. }) in data.series.iter().enumerate() {
         let colour = series_colour(i);
         let band: Vec<(f64, f64)> = points
@@ -704,21 +574,28 @@ fn draw<DB: DrawingBackend>(
             )
             .map_err(err)?;
     }
+    Ok(())
+}
 
-    if data.series.len() > 1 {
-        let (xs, ys) = chart.plotting_area().get_pixel_range();
-        let x0 = xs.end + 15;
-        for (i, Series { label, .. }) in data.series.iter().enumerate() {
-            let colour = series_colour(i);
-            let y = ys.start + 10 + 22 * i as i32;
-            root.draw(&Rectangle::new(
-                [(x0, y - 5), (x0 + 20, y + 5)],
-                colour.filled(),
-            ))
+/// The legend right of the plot: each series' colour and label.
+fn draw_key<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart<'a, DB>,
+    data: &Layout,
+    legend_style: &TextStyle<'_>,
+) -> Result<(), String> {
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let x0 = xs.end + 15;
+    for (i, Series { label, .. }) in data.series.iter().enumerate() {
+        let colour = series_colour(i);
+        let y = ys.start + 10 + 22 * i as i32;
+        root.draw(&Rectangle::new(
+            [(x0, y - 5), (x0 + 20, y + 5)],
+            colour.filled(),
+        ))
+        .map_err(err)?;
+        root.draw_text(label, legend_style, (x0 + 28, y))
             .map_err(err)?;
-            root.draw_text(label, &legend_style, (x0 + 28, y))
-                .map_err(err)?;
-        }
     }
     Ok(())
 }
@@ -811,7 +688,7 @@ mod tests {
         let widths: Vec<i32> = data
             .ticks
             .iter()
-            .map(|t| estimated_size(&t.label, 14.0).0 as i32)
+            .map(|t| viz::chart::estimated_size(&t.label, 14.0).0 as i32)
             .collect();
         let boxes = tick_boxes(&data, SIZE.0 as i32, &widths);
         let placed = tick_rows(&boxes);
@@ -914,18 +791,5 @@ mod tests {
         for label in ["\n1\n", "\n1.2\n", "\n1.4\n", "\n1.6\n", "\n1.8\n", "\n2\n"] {
             assert!(svg.contains(label), "no x tick {label:?}");
         }
-    }
-
-    #[test]
-    fn many_values_get_round_ticks() {
-        assert_eq!(
-            nice_ticks(0.5, 40.0),
-            [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0]
-        );
-        let t: Vec<String> = log_ticks(-1.0, 2.0).into_iter().map(|t| t.1).collect();
-        assert_eq!(
-            t,
-            ["0.1", "0.2", "0.5", "1", "2", "5", "10", "20", "50", "100"]
-        );
     }
 }

@@ -6,8 +6,9 @@
 //! - [`replay`]: a recording as one self-contained HTML page that replays it in 3D (the
 //!   renderer in this crate's `assets/replay/`);
 //! - [`plots`]: a recording as plotters charts (joints, TCP path, gripper, cube heights, slip);
-//! - [`chart`]: the font lookup, the PNG encoding and the palette, used by [`plots`] and by the
-//!   sweep's success plot.
+//! - [`chart`]: what every chart shares, used by [`plots`] and by the sweep's success plot:
+//!   the font lookup, a figure rendered as PNG or SVG, the PNG encoding, the text handling,
+//!   round ticks and staggered labels, the palette, titles, legends and ranges.
 //!
 //! It reads the cell through `sim`'s observations and snapshot only, and never names rapier.
 

@@ -1,7 +1,4 @@
-//! What every chart of the project shares: the font (one lookup per process), the PNG
-//! encoding of a plotters bitmap and the palette. `plots` (a recording's charts) and the
-//! sweep's success plot both draw with these, so a font, a colour or the PNG format is
-//! decided once.
+//! The charts' font: one lookup per process, registered with plotters as [`FONT`].
 //!
 //! Text needs a TrueType font, looked for at run time: `$UR5CELL_FONT` (alone: a bad one is an
 //! error), else the usual DejaVu / Liberation paths, then any `.ttf` under `/usr/share/fonts`
@@ -10,10 +7,9 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use plotters::style::{FontStyle, RGBColor};
+use plotters::style::FontStyle;
 
 use crate::PlotError;
-
 /// The font family the charts use; [`register_font`] registers it.
 pub const FONT: &str = "sans-serif";
 /// Well-known font files tried before searching `/usr/share/fonts`.
@@ -27,29 +23,6 @@ pub const FONT_CANDIDATES: &[&str] = &[
 ];
 /// The environment variable that names the charts' font file.
 pub const FONT_VARIABLE: &str = "UR5CELL_FONT";
-
-/// The palette, in the order the recording's charts take it (joints, pads, missions): the
-/// first six colours of matplotlib's `tab10` (blue, orange, green, red, purple, brown).
-pub const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
-/// Colour `i` of the [`PALETTE`], repeating after the last.
-pub fn palette(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
-
-/// An RGB colour with channels in [0, 1] (a scene's `color_rgb`) as plotters' bytes; values
-/// outside the range are clamped.
-pub fn rgb(c: [f64; 3]) -> RGBColor {
-    let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    RGBColor(byte(c[0]), byte(c[1]), byte(c[2]))
-}
 
 /// What the font lookup found, once per process.
 #[derive(Debug, Clone)]
@@ -133,41 +106,4 @@ fn font_files() -> Vec<PathBuf> {
     found.sort();
     files.extend(found);
     files
-}
-
-/// The PNG file of an RGB bitmap of `(w, h)` pixels, 8 bits a channel (what plotters'
-/// `BitMapBackend::with_buffer` draws into).
-pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
-    let mut bytes = Vec::new();
-    {
-        let mut encoder = png::Encoder::new(&mut bytes, w, h);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        let mut writer = encoder.write_header()?;
-        writer.write_image_data(rgb)?;
-        writer.finish()?;
-    }
-    Ok(bytes)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_png_is_a_png_of_the_size_given() {
-        let (w, h) = (3, 2);
-        let pixels = vec![200u8; 3 * w as usize * h as usize];
-        let bytes = encode_png(&pixels, (w, h)).unwrap_or_default();
-        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{bytes:?}");
-        // The IHDR chunk: width and height, big-endian, right after its tag.
-        assert_eq!(&bytes[16..24], &[0, 0, 0, 3, 0, 0, 0, 2]);
-        assert!(encode_png(&pixels[1..], (w, h)).is_err(), "a short buffer");
-    }
-
-    #[test]
-    fn colours_are_clamped_and_the_palette_repeats() {
-        assert_eq!(rgb([0.0, 0.5, 2.0]), RGBColor(0, 128, 255));
-        assert_eq!(palette(7), PALETTE[1]);
-    }
 }
