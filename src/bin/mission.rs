@@ -130,7 +130,7 @@ fn main() {
                 Box::new(std::io::stdout())
             };
             if !args.quiet {
-                print_table(&mut out, &report);
+                let _ = write!(out, "{}", cellrun::text::report_table(&report));
             }
             let pass = report.verdict == Verdict::Pass;
             let _ = writeln!(out, "{}", if pass { "PASS" } else { "FAIL" });
@@ -191,60 +191,9 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
         let model = cellrun::controller_model(&scene, &cell)?;
         let options = runner::RunOptions { seed: args.seed };
         let _ = writeln!(out, "mission {}:", mission.name);
-        match runner::plan_mission(&mut cell, &scene, mission, &model, &options)? {
-            Ok(plans) => {
-                for p in plans {
-                    let _ = writeln!(
-                        out,
-                        "  task {} {}: grasp yaw {:.1}°, place yaw {:.1}°, carry at z {:.3} m, target ({:.4}, {:.4}, {:.4}) m, branches {} / {}",
-                        p.task,
-                        p.cube,
-                        p.grasp_yaw_rad.to_degrees(),
-                        p.place_yaw_rad.to_degrees(),
-                        p.carry_z_m,
-                        p.target_m[0],
-                        p.target_m[1],
-                        p.target_m[2],
-                        p.branches[0],
-                        p.branches[1]
-                    );
-                    for s in &p.segments {
-                        let q = |q: &[f64; 6]| {
-                            q.iter()
-                                .map(|x| format!("{x:.3}"))
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        };
-                        let clear = match (&s.clearance_m, &s.closest) {
-                            (Some(d), Some(c)) => format!(", clearance {:.1} mm ({c})", d * 1e3),
-                            _ => String::new(),
-                        };
-                        let goal = s.waypoints_q.last().map(q).unwrap_or_default();
-                        let _ = writeln!(
-                            out,
-                            "    {:<8} {:<7} {} waypoint(s), to [{goal}] rad{clear}",
-                            s.phase.as_str(),
-                            format!("{:?}", s.motion).to_lowercase(),
-                            s.waypoints_q.len()
-                        );
-                    }
-                }
-            }
-            Err(f) => {
-                all = false;
-                let _ = writeln!(
-                    out,
-                    "  refused: {} (task {}{}): {}",
-                    f.kind,
-                    f.task.unwrap_or(0),
-                    f.cube
-                        .as_deref()
-                        .map(|c| format!(", {c}"))
-                        .unwrap_or_default(),
-                    f.detail
-                );
-            }
-        }
+        let planned = runner::plan_mission(&mut cell, &scene, mission, &model, &options)?;
+        all &= planned.is_ok();
+        let _ = write!(out, "{}", cellrun::text::plan_text(&planned));
     }
     let _ = writeln!(out, "{}", if all { "PLANNED" } else { "REFUSED" });
     Ok(all)
@@ -396,68 +345,4 @@ fn write_recording(args: &Args, recording: &viz::record::Recording) -> anyhow::R
         tracing::info!("wrote {} plots into {}", files.len(), dir.display());
     }
     Ok(())
-}
-
-fn print_table(out: &mut dyn Write, report: &RunReport) {
-    for m in &report.missions {
-        let _ = writeln!(out, "\nmission {}: {:?}", m.name, m.verdict);
-        let _ = writeln!(
-            out,
-            "  {:<8} {:>26} {:>26} {:>8} {:>8} {:>7} {:>5} {:>3}",
-            "cube", "target [m]", "final [m]", "xy [mm]", "z [mm]", "tilt", "rest", "ok"
-        );
-        for c in &m.cubes {
-            let v = |p: [f64; 3]| format!("({:.4}, {:.4}, {:.4})", p[0], p[1], p[2]);
-            let _ = writeln!(
-                out,
-                "  {:<8} {:>26} {:>26} {:>8.2} {:>+8.2} {:>6.2}° {:>5} {:>3}",
-                c.name,
-                v(c.target_m),
-                v(c.final_m),
-                c.error_xy_m * 1e3,
-                c.error_z_m * 1e3,
-                c.tilt_deg,
-                if c.at_rest { "yes" } else { "no" },
-                if c.ok { "ok" } else { "NO" }
-            );
-        }
-        for t in &m.tasks {
-            let Some(g) = &t.grasp else { continue };
-            let used: Vec<String> = g
-                .peak_friction_utilisation
-                .iter()
-                .map(|u| format!("{:.0} %", u * 100.0))
-                .collect();
-            let _ = writeln!(
-                out,
-                "  task {} {}: grip {} N = {:.1}x Coulomb's {:.2} N; pad friction used at most {}; in the hand it moved {:.2} mm, {:.2}°",
-                t.task,
-                t.cube,
-                runner::short_number(g.force_n),
-                g.force_margin,
-                g.coulomb_bound_n,
-                used.join(" / "),
-                g.in_hand_slip_m * 1e3,
-                g.in_hand_rotation_deg
-            );
-        }
-        for f in &m.failures {
-            let _ = writeln!(
-                out,
-                "  failure {} at {:.2} s{}: {}",
-                f.kind,
-                f.time_s,
-                f.cube
-                    .as_deref()
-                    .map(|c| format!(" ({c})"))
-                    .unwrap_or_default(),
-                f.detail
-            );
-        }
-    }
-    let _ = writeln!(
-        out,
-        "\nsimulated {:.1} s in {:.2} s wall ({:.0}x real time, {} steps of {:.4} s)",
-        report.sim_time_s, report.wall_time_s, report.real_time_factor, report.steps, report.dt_s
-    );
 }

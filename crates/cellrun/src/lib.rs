@@ -5,7 +5,10 @@
 //!
 //! It also owns the controller's model of the arm ([`controller_model`]: the DH parameters
 //! checked against the URDF that is simulated) and the [`Observer`] through which a recorder
-//! watches every step and phase. It returns data and prints nothing.
+//! watches every step and phase. It returns data and prints nothing: [`text`] writes the
+//! report's table and the missions' plans as strings, for the `mission` binary to print.
+
+pub mod text;
 
 use std::time::Instant;
 
