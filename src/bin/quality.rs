@@ -1,18 +1,22 @@
 //! `quality`: the quality suite. Runs every check of the `quality` crate with the given scene
 //! overrides, prints each figure against its bound, writes the outcome as JSON, and exits 0
-//! when every check passes, 1 when one misses, 2 when the suite could not run.
+//! when every check passes, 1 when one misses or could not judge, 2 when the suite could not
+//! run. With `--rerun-default-scene` (hidden: the suite's `determinism` check gives it to this
+//! same program, to rerun the default scene in a second process) it only prints the default
+//! scene's state hash.
 
 use std::path::PathBuf;
 
 use clap::Parser;
-use quality::{Options, default_root, run};
+use quality::{Options, default_root, determinism, run, seeds_note};
 use ur5cell::{EXIT_FAIL, EXIT_PASS, exit_could_not_run, init_logging};
 
 /// Exit codes and environment variables, after the options in `--help`.
 const AFTER_HELP: &str = "\
 Exit codes:
   0  every check passed
-  1  a check missed its bound
+  1  a check missed its bound, or could not judge (ERROR: no grasp to judge, a threshold
+     search stopped by a failure other than a slip or a drop, no second process)
   2  the suite could not run: bad argument, a scene that does not load, unwritable --json,
      or a bad environment variable; one line per problem on stderr
 
@@ -39,6 +43,11 @@ struct Args {
     #[arg(long, value_name = "N")]
     random_scenes: Option<u64>,
 
+    /// The first seed of the random scenes [default: 10000, past the seeds 0-199 the physics
+    /// defaults and the pad friction anchors were tuned on]
+    #[arg(long, value_name = "SEED")]
+    first_seed: Option<u64>,
+
     /// Worker threads [default: the number of cores]
     #[arg(long)]
     jobs: Option<usize>,
@@ -50,6 +59,11 @@ struct Args {
     /// The repository root (its `scenes/` are run) [default: where this binary was built]
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
+
+    /// Only run the default scene and print `state_hash HEX` (the determinism check's second
+    /// process)
+    #[arg(long = "rerun-default-scene", hide = true)]
+    rerun_default_scene: bool,
 }
 
 fn main() {
@@ -64,9 +78,23 @@ fn main() {
         Options::quick(root)
     };
     options.sets = args.set.clone();
+    if args.rerun_default_scene {
+        match determinism::default_state_hash(&options) {
+            Ok(hash) => println!("{}", determinism::rerun_line(&hash)),
+            Err(e) => exit_could_not_run(e),
+        }
+        std::process::exit(EXIT_PASS);
+    }
     if let Some(n) = args.random_scenes {
         options.random_scenes = n;
     }
+    if let Some(seed) = args.first_seed {
+        options.first_seed = seed;
+    }
+    options.rerun = match std::env::current_exe() {
+        Ok(path) => Some(path),
+        Err(e) => exit_could_not_run(anyhow::anyhow!("the path of this program: {e}")),
+    };
     options.jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -74,10 +102,15 @@ fn main() {
         Ok(o) => o,
         Err(e) => exit_could_not_run(e),
     };
+    println!(
+        "random scenes: {} ({})",
+        options.random_scenes,
+        seeds_note(&options.seeds())
+    );
     for c in &outcome.checks {
         println!(
             "{:<5} {:<13} {}  [{}]",
-            if c.pass { "ok" } else { "MISS" },
+            c.status.word(),
             c.name,
             c.figure,
             c.bound
