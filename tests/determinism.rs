@@ -186,3 +186,53 @@ fn a_sweep_hashes_each_run_as_mission_does_whatever_its_job_count() {
     assert_eq!(hashes_2[1], ("1".to_string(), state_hash(&mission)));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The `quality` suite's `determinism` check reruns the default scene in a second process,
+/// `quality --rerun-default-scene`: what that prints is the state hash `mission` gives the
+/// default scene, so the check compares the suite's run with a user's rerun.
+#[test]
+fn the_quality_suites_second_process_hashes_the_default_scene_as_mission_does() {
+    let dir = std::env::temp_dir().join(format!("determinism-quality-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let report = dir.join("default.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_mission"))
+        .current_dir(repo())
+        .args(["--scene", "scenes/default.toml", "--quiet", "--report"])
+        .arg(&report)
+        .output()
+        .expect("mission runs");
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let hash = state_hash(&std::fs::read_to_string(&report).expect("report written"));
+    let out = Command::new(env!("CARGO_BIN_EXE_quality"))
+        .arg(quality::determinism::RERUN_FLAG)
+        .arg("--root")
+        .arg(repo())
+        .output()
+        .expect("quality runs");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        quality::determinism::rerun_line(&hash)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn reports_that_differ_past_their_wall_time_are_told_apart() {
+    let a =
+        "{\n  \"state_hash\": \"00aa\",\n  \"wall_time_s\": 1.5,\n  \"real_time_factor\": 9.0\n}";
+    let slower = a.replace("1.5", "2.5").replace("9.0", "5.4");
+    assert_eq!(without_wall_time(a), without_wall_time(&slower));
+    let other = a.replace("00aa", "00ab");
+    assert_ne!(without_wall_time(a), without_wall_time(&other));
+    assert_ne!(state_hash(a), state_hash(&other));
+}

@@ -20,18 +20,25 @@ fn cell() -> ValidScene {
 /// In-hand motion bounds at a grip of at least 1.5x Coulomb's bound (the grasp issue's).
 const IN_HAND_M: f64 = 5e-4;
 const IN_HAND_DEG: f64 = 0.5;
+/// The seeds: past the seeds 0-199 the physics defaults and the pad friction anchors were
+/// tuned on (as the quality suite's).
+const FIRST_SEED: u64 = quality::FIRST_SEED;
 
-/// Every scene passes, and every grasp at 1.5x Coulomb or more moves the cube under 0.5 mm
-/// and 0.5° in the hand from the grip to the release (without the pad friction anchors the
-/// worst of these 40 scenes' grasps moved 1.17 mm and 3.75°).
+/// Every scene passes, and every grasp moves the cube under 0.5 mm and 0.5° in the hand from
+/// the grip to the release (without the pad friction anchors the worst grasp of seeds 0-39
+/// moved 1.17 mm and 3.75°). The bounds are the grasp issue's at 1.5x Coulomb's bound or
+/// more, and the generator grips every cube so (`RandomSpec::force_margin`): a grasp under it
+/// would escape them, and fails the test.
 #[test]
 fn forty_random_scenes_pass_and_hold_their_cubes_still() {
     let base = cell();
     let spec = scene::random::RandomSpec::default();
     let mut failed = Vec::new();
     let mut moved = Vec::new();
+    let mut weak = Vec::new();
+    let mut judged = 0usize;
     let mut worst: (f64, f64) = (0.0, 0.0);
-    for seed in 0..SCENES {
+    for seed in FIRST_SEED..FIRST_SEED + SCENES {
         let s = scene::random::generate(&base, &spec, seed).expect("a scene");
         let r = run_scene(&s, seed).expect("it runs");
         if r.verdict != Verdict::Pass {
@@ -40,8 +47,11 @@ fn forty_random_scenes_pass_and_hold_their_cubes_still() {
         for m in &r.missions {
             for t in &m.tasks {
                 let Some(g) = &t.grasp else { continue };
-                if g.force_margin < 1.5 {
-                    continue;
+                judged += 1;
+                // The generator promises the margin; a grasp under it would escape the
+                // bounds below, so it is a failure of its own.
+                if !quality::at_margin(g.force_margin) {
+                    weak.push((seed, t.task, g.force_margin));
                 }
                 worst = (
                     worst.0.max(g.in_hand_slip_m),
@@ -54,9 +64,15 @@ fn forty_random_scenes_pass_and_hold_their_cubes_still() {
         }
     }
     eprintln!(
-        "worst in-hand motion: {:.3} mm, {:.3}°",
+        "worst in-hand motion over {judged} grasps: {:.3} mm, {:.3}°",
         worst.0 * 1e3,
         worst.1
+    );
+    assert!(judged > 0, "no grasp to judge");
+    assert!(
+        weak.is_empty(),
+        "gripped under {}x Coulomb (seed, task, margin): {weak:?}",
+        quality::IN_HAND_MARGIN
     );
     assert!(
         failed.is_empty(),

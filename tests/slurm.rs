@@ -9,7 +9,9 @@
 //! directory with the unsharded sweep's: the same files, every one byte for byte but for the
 //! `wall_time_s` column of `runs.csv` (the only wall-clock value, `src/sweep/output.rs`). The
 //! daemons are stopped at the end, pass or fail; on a failure the directory and its logs are
-//! kept and named. Not as root, it prints one line saying it is skipped and passes.
+//! kept and named. Not as root, it prints one line saying it is skipped (on stderr, past the
+//! test harness's capture) and passes; but under `CI=true` (CI runs as root) a skip is a
+//! failure: CI must run it.
 
 use std::io::{Read, Write};
 use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
@@ -517,10 +519,52 @@ fn runs_without_wall_time(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// Whether `CI` (the environment variable's value) says this is a CI run: `true` or `1`.
+fn in_ci(ci: Option<&str>) -> bool {
+    ci.is_some_and(|v| v.eq_ignore_ascii_case("true") || v == "1")
+}
+
+/// What a run that is not root does: `Ok` with the line it prints when it may skip, `Err`
+/// with why it fails when it may not (under CI).
+fn not_root(ci: Option<&str>) -> Result<&'static str, String> {
+    if in_ci(ci) {
+        Err(format!(
+            "CI is set but the test is not root: CI must run the Slurm test, not skip it ({SKIP})"
+        ))
+    } else {
+        Ok(SKIP)
+    }
+}
+
+/// Whether the Slurm test skips: not root, and not under CI (where it panics instead).
+fn skips() -> bool {
+    if is_root() {
+        return false;
+    }
+    match not_root(std::env::var("CI").ok().as_deref()) {
+        // Straight to stderr: the harness captures `eprintln!` of a passing test.
+        Ok(line) => {
+            let _ = writeln!(std::io::stderr(), "{line}");
+            true
+        }
+        Err(why) => panic!("{why}"),
+    }
+}
+
+#[test]
+fn not_root_it_skips_out_of_ci_and_fails_in_ci() {
+    assert_eq!(not_root(None), Ok(SKIP));
+    assert_eq!(not_root(Some("")), Ok(SKIP));
+    assert_eq!(not_root(Some("false")), Ok(SKIP));
+    for ci in ["true", "TRUE", "1"] {
+        let err = not_root(Some(ci)).expect_err("under CI a skip fails");
+        assert!(err.contains("CI must run the Slurm test"), "{err}");
+    }
+}
+
 #[test]
 fn a_sweep_sharded_on_slurm_merges_into_the_unsharded_sweep() {
-    if !is_root() {
-        println!("{SKIP}");
+    if skips() {
         return;
     }
     let start = Instant::now();

@@ -126,17 +126,10 @@ const ARC_RATIO: f64 = 0.27862;
 /// Acceleration of gravity in the default scene, m/s^2.
 const G: f64 = 9.81;
 
-#[test]
-fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
-    let Some(urdf) = third_party(VENDOR_URDF) else {
-        return;
-    };
-    let base = default_with(&vendor_sets(&urdf, &[]));
-    let probe = Cell::new(&base).expect("the cell builds");
-
-    // The TCP offset is the middle of the pads' contact faces at the 50 mm width: in the
-    // planner's copy of the gripper, the hull points on each pad's inner face span z
-    // symmetrically about the TCP.
+/// The TCP offset is the middle of the pads' contact faces at the 50 mm width: in the
+/// planner's copy of the gripper, the hull points on each pad's inner face span z
+/// symmetrically about the TCP.
+fn assert_the_tcp_is_between_the_pads(probe: &Cell) {
     let tcp_z = probe.tool0_from_tcp().translation.z;
     let shapes = probe.robot_shapes(&UrModel::ur5(), 0.05);
     let mut pads = 0;
@@ -180,6 +173,140 @@ fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
         pads += 1;
     }
     assert_eq!(pads, 2, "the pads are the two inner fingers");
+}
+
+/// What one squeeze of the red cube measured.
+struct Squeeze {
+    /// The commanded force, N.
+    force: f64,
+    /// Whether the pad friction anchors were on.
+    anchors: bool,
+    /// The mean normal force of the two pads, N.
+    per_pad: f64,
+    /// How hard the cube is pressed into the table beyond its weight, N.
+    pressed: f64,
+}
+
+/// The force law's bound with the anchors off, as a share of the commanded force.
+const LAW_OFF: f64 = 0.01;
+/// With the anchors on: how far above the law a pad may press, as a share of the commanded
+/// force (their static friction keeps part of the closing arc's history: measured 3.8 % at
+/// 3 N, 0.6 and 0.4 % at 20 and 40 N), and how far below it (none: they only hold the pads up
+/// the faces, as far as the measurement's noise, the law's 1 %).
+const LAW_ON_ABOVE: f64 = 0.05;
+
+/// Why `squeeze` breaks the linkage's force law, if it does.
+///
+/// The pads slide down the cube's faces as they close on their arc, and friction holds part
+/// of the motor's torque: it presses the cube into the table. By virtual work, torque = F
+/// |dw/dq| = 2 N |dw/dq| / 2 + (table force - weight) dz/dq, so N = F - ARC_RATIO (table -
+/// weight). Measured with the anchors off: 2.67, 18.91 and 38.25 N per pad at 3, 20 and 40 N,
+/// the cube pressed down by 1.18, 3.92 and 6.42 N: within 0.1 % of that. With the anchors on
+/// (the default) the pads press between the law and [`LAW_ON_ABOVE`] over it.
+fn force_law_miss(squeeze: &Squeeze) -> Option<String> {
+    let Squeeze {
+        force,
+        anchors,
+        per_pad,
+        pressed,
+    } = *squeeze;
+    let expected = force - ARC_RATIO * pressed;
+    let over = (per_pad - expected) / force;
+    let (below, above) = if anchors {
+        (-LAW_OFF, LAW_ON_ABOVE)
+    } else {
+        (-LAW_OFF, LAW_OFF)
+    };
+    (over < below || over > above).then(|| {
+        format!(
+            "{force} N commanded, anchors {anchors}: {per_pad:.3} N per pad measured, \
+             {expected:.3} N by the law with the cube pressed {pressed:.3} N into the table \
+             ({:+.2} % of the force, bound {:+.0} .. {:+.0} %)",
+            over * 100.0,
+            below * 100.0,
+            above * 100.0
+        )
+    })
+}
+
+/// Squeezes the red cube with `force` (anchors on or off), checks where the pads stopped and
+/// what touches, opens the gripper again and checks it opened fully; returns the forces.
+fn squeeze(urdf: &Path, home: &str, force: f64, anchors: bool) -> Squeeze {
+    let scene = default_with(&vendor_sets(
+        urdf,
+        &[
+            home.to_string(),
+            "gripper.open_width_m=0.07".into(),
+            format!("physics.pad_friction_anchors={anchors}"),
+        ],
+    ));
+    let cube_weight = scene.cubes["red"].mass_kg * G;
+    let mut cell = Cell::new(&scene).expect("the cell builds");
+    run_for(&mut cell, 0.3);
+    cell.command_gripper(&GripperCommand {
+        width_m: 0.0,
+        force_n: force,
+        speed_m_s: 0.05,
+    });
+    run_for(&mut cell, 1.0);
+    let width = cell.gripper_width_m();
+    assert!(
+        (width - 0.05).abs() < 1e-3,
+        "{force} N: the pads stopped at {width} m, not on the 50 mm cube"
+    );
+    let forces = cell.pad_forces_n();
+    assert_eq!(forces.len(), 2, "two pads, the inner fingers: {forces:?}");
+    let per_pad = forces.iter().sum::<f64>() / 2.0;
+    // Only the fingertips touch the cube.
+    let touching: Vec<_> = cell
+        .robot_contact_forces()
+        .into_iter()
+        .filter(|c| Vector3::from(c.force_n).norm() > 1e-3)
+        .collect();
+    assert!(
+        !touching.is_empty() && touching.iter().all(|c| c.finger),
+        "{force} N: {touching:?}"
+    );
+    let table: f64 = cell
+        .contacts()
+        .iter()
+        .filter(|c| {
+            matches!(&c.a, control::BodyRef::Table(_))
+                && matches!(&c.b, control::BodyRef::Cube(n) if n == "red")
+        })
+        .map(|c| c.force_n)
+        .sum();
+    assert!(
+        (per_pad - force).abs() < 0.12 * force,
+        "{force} N commanded, {per_pad:.2} N per pad ({forces:?})"
+    );
+    cell.command_gripper(&GripperCommand {
+        width_m: 0.11,
+        force_n: force,
+        speed_m_s: 0.05,
+    });
+    run_for(&mut cell, 2.5);
+    let open = cell.gripper_width_m();
+    assert!(
+        open > 0.103,
+        "{force} N: opened to {open} m only (the stroke ends at 104.1 mm)"
+    );
+    Squeeze {
+        force,
+        anchors,
+        per_pad,
+        pressed: table - cube_weight,
+    }
+}
+
+#[test]
+fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
+    let Some(urdf) = third_party(VENDOR_URDF) else {
+        return;
+    };
+    let base = default_with(&vendor_sets(&urdf, &[]));
+    let probe = Cell::new(&base).expect("the cell builds");
+    assert_the_tcp_is_between_the_pads(&probe);
 
     let q = grasp_configuration(&base, &probe);
     let home = format!(
@@ -189,89 +316,64 @@ fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
             .collect::<Vec<_>>()
             .join(",")
     );
-    // The linkage's force law is checked with the pad friction anchors off: the law below
-    // takes the pads to have slid down the faces to where the cube's statics leave them, and
-    // with the anchors the pads' static friction keeps part of the closing arc's history (3 N
-    // commanded: 2.72 N per pad, 4.4 % over the law's 2.60 N; 20 and 40 N: 0.6 and 0.4 %).
-    for (force, anchors) in [3.0, 20.0, 40.0]
-        .into_iter()
-        .flat_map(|f| [(f, false), (f, true)])
-    {
-        let scene = default_with(&vendor_sets(
-            &urdf,
-            &[
-                home.clone(),
-                "gripper.open_width_m=0.07".into(),
-                format!("physics.pad_friction_anchors={anchors}"),
-            ],
-        ));
-        let cube_weight = scene.cubes["red"].mass_kg * G;
-        let mut cell = Cell::new(&scene).expect("the cell builds");
-        run_for(&mut cell, 0.3);
-        cell.command_gripper(&GripperCommand {
-            width_m: 0.0,
-            force_n: force,
-            speed_m_s: 0.05,
-        });
-        run_for(&mut cell, 1.0);
-        let width = cell.gripper_width_m();
-        assert!(
-            (width - 0.05).abs() < 1e-3,
-            "{force} N: the pads stopped at {width} m, not on the 50 mm cube"
-        );
-        let forces = cell.pad_forces_n();
-        assert_eq!(forces.len(), 2, "two pads, the inner fingers: {forces:?}");
-        let per_pad = forces.iter().sum::<f64>() / 2.0;
-        // Only the fingertips touch the cube.
-        let touching: Vec<_> = cell
-            .robot_contact_forces()
-            .into_iter()
-            .filter(|c| Vector3::from(c.force_n).norm() > 1e-3)
-            .collect();
-        assert!(
-            !touching.is_empty() && touching.iter().all(|c| c.finger),
-            "{force} N: {touching:?}"
-        );
-        // The pads slid down the cube's faces as they closed on their arc, and friction
-        // holds part of the motor's torque: it presses the cube into the table. By virtual
-        // work, torque = F |dw/dq| = 2 N |dw/dq| / 2 + (table force - weight) dz/dq, so
-        // N = F - ARC_RATIO (table - weight). Measured: 2.67, 18.91 and 38.25 N per pad at 3,
-        // 20 and 40 N, the cube pressed down by 1.18, 3.92 and 6.42 N: within 0.1 % of that.
-        let table: f64 = cell
-            .contacts()
-            .iter()
-            .filter(|c| {
-                matches!(&c.a, control::BodyRef::Table(_))
-                    && matches!(&c.b, control::BodyRef::Cube(n) if n == "red")
-            })
-            .map(|c| c.force_n)
-            .sum();
-        let pressed = table - cube_weight;
-        let expected = force - ARC_RATIO * pressed;
-        eprintln!(
-            "{force} N, anchors {anchors}: {per_pad:.3} N per pad, the law gives {expected:.3} N"
-        );
-        assert!(
-            anchors || (per_pad - expected).abs() < 0.01 * force,
-            "{force} N commanded: {per_pad:.3} N per pad measured ({forces:?}), {expected:.3} N \
-             expected with the cube pressed {pressed:.3} N into the table"
-        );
-        assert!(
-            (per_pad - force).abs() < 0.12 * force,
-            "{force} N commanded, {per_pad:.2} N per pad ({forces:?})"
-        );
-        cell.command_gripper(&GripperCommand {
-            width_m: 0.11,
-            force_n: force,
-            speed_m_s: 0.05,
-        });
-        run_for(&mut cell, 2.5);
-        let open = cell.gripper_width_m();
-        assert!(
-            open > 0.103,
-            "{force} N: opened to {open} m only (the stroke ends at 104.1 mm)"
-        );
+    // The force law is held to 1 % with the pad friction anchors off: it takes the pads to
+    // have slid down the faces to where the cube's statics leave them. With the anchors (the
+    // default) their static friction keeps part of the closing arc's history, and the pads
+    // press a little more, never less.
+    let mut misses = Vec::new();
+    for force in [3.0, 20.0, 40.0] {
+        for anchors in [false, true] {
+            let s = squeeze(&urdf, &home, force, anchors);
+            eprintln!(
+                "{force} N, anchors {anchors}: {:.3} N per pad, the law gives {:.3} N",
+                s.per_pad,
+                force - ARC_RATIO * s.pressed
+            );
+            misses.extend(force_law_miss(&s));
+        }
     }
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
+
+#[test]
+fn the_force_law_check_catches_a_wrong_force() {
+    // The measured 3 N squeezes: within the bounds, anchors off and on.
+    let off = Squeeze {
+        force: 3.0,
+        anchors: false,
+        per_pad: 2.67,
+        pressed: 1.18,
+    };
+    assert_eq!(force_law_miss(&off), None);
+    let on = Squeeze {
+        force: 3.0,
+        anchors: true,
+        per_pad: 2.715,
+        pressed: 1.436,
+    };
+    assert_eq!(force_law_miss(&on), None);
+    // A pad force that ignores the linkage (the commanded force itself, 12 % within the
+    // force) breaks the law with the anchors off; one 2 % under the law breaks it either way.
+    let ignored = Squeeze {
+        per_pad: 3.0,
+        ..off
+    };
+    assert!(force_law_miss(&ignored).is_some());
+    for anchors in [false, true] {
+        let weak = Squeeze {
+            anchors,
+            per_pad: 3.0 - ARC_RATIO * 1.18 - 0.02 * 3.0,
+            ..off
+        };
+        let miss = force_law_miss(&weak).expect("a miss");
+        assert!(miss.contains("-2.00 %"), "{miss}");
+    }
+    // With the anchors on, 6 % over the law is too much.
+    let strong = Squeeze {
+        per_pad: 3.0 - ARC_RATIO * 1.18 + 0.06 * 3.0,
+        ..on
+    };
+    assert!(force_law_miss(&strong).is_some());
 }
 
 /// Coulomb's bound with the lift's acceleration, N.

@@ -14,6 +14,14 @@ pub const IN_HAND_DEG: f64 = 0.5;
 /// The force margin above which the in-hand bounds apply.
 pub const IN_HAND_MARGIN: f64 = 1.5;
 
+/// Whether a grasp at `margin` times Coulomb's bound is judged: at [`IN_HAND_MARGIN`] or
+/// above, to a part in 10^9. The random scenes' generator raises a weak grip to exactly
+/// 1.5 times the bound, and the report's margin, that force over the bound, can come out a
+/// rounding under it (1.4999999999999998): those grasps are at the margin and are judged.
+pub fn at_margin(margin: f64) -> bool {
+    margin >= IN_HAND_MARGIN * (1.0 - 1e-9)
+}
+
 /// Judges the grasps of `reports`, each with the label the figure names it by (`default`,
 /// `random 10007`).
 pub fn judge<'a>(reports: impl IntoIterator<Item = (String, &'a RunReport)>) -> Check {
@@ -29,7 +37,7 @@ pub fn judge<'a>(reports: impl IntoIterator<Item = (String, &'a RunReport)>) -> 
         for m in &report.missions {
             for t in &m.tasks {
                 let Some(g) = &t.grasp else { continue };
-                if g.force_margin < IN_HAND_MARGIN {
+                if !at_margin(g.force_margin) {
                     below += 1;
                     continue;
                 }
@@ -112,5 +120,13 @@ mod tests {
         let check = judge([("default".to_string(), &weak)]);
         assert_eq!(check.status, Status::Error, "{check:?}");
         assert!(check.figure.contains("1 grasps under"), "{}", check.figure);
+    }
+
+    #[test]
+    fn a_grasp_a_rounding_under_the_margin_is_judged() {
+        let at = one(vec![task(1, "red", 1.5 * 0.3 / 0.3 - 2e-16, 6e-4, 0.0)]);
+        let check = judge([("random 7".to_string(), &at)]);
+        assert_eq!(check.status, Status::Miss, "{check:?}");
+        assert!(!at_margin(1.499));
     }
 }

@@ -48,7 +48,7 @@ use std::time::Instant;
 pub use body_order::{BODY_ORDER_M, order_scene};
 pub use check::{Check, Outcome, Status};
 pub use error::QualityError;
-pub use in_hand::{IN_HAND_DEG, IN_HAND_M, IN_HAND_MARGIN};
+pub use in_hand::{IN_HAND_DEG, IN_HAND_M, IN_HAND_MARGIN, at_margin};
 pub use options::{FIRST_SEED, Options, TUNED_SEEDS, default_root, seeds_note};
 pub use placement::PLACEMENT_M;
 pub use random::RANDOM_PASS_RATE;
