@@ -6,7 +6,7 @@
 //! projection and the painter's algorithm over the collision shapes' faces). It has
 //! play/pause, a time slider, a speed choice, the current mission, task and phase, and the
 //! failures marked on the timeline. `#t=SECONDS` in the URL opens it paused at that time,
-//! `#selftest` runs its self-test (see `tests/replay_browser.rs`).
+//! `#selftest` runs its self-test (see `tests/suite/replay_browser.rs`).
 
 use crate::record::Recording;
 

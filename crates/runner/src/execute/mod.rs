@@ -42,7 +42,7 @@ pub const ARRIVAL_TOLERANCE_RAD: f64 = 0.005;
 /// and 18 N, and the smallest grip that carried the segregation sequence was 13.3 % over
 /// Coulomb's bound. With the weight fed forward while the cube still stands on the table, the
 /// pads take it over quasi-statically during the settle: 8.8 % (README, Physics;
-/// `tests/grasp.rs` runs that cell with and without). The links' own weight is compensated in
+/// `tests/suite/grasp.rs` runs that cell with and without). The links' own weight is compensated in
 /// the plant; the feed-forward adds only the payload's. `robot.payload_feedforward = false`
 /// turns it off.
 #[derive(Debug, Default, Clone, Copy)]

@@ -229,7 +229,7 @@ impl Gripper {
     /// did not converge in 4 substeps: the pad forces alternated 18.9 / 20.8 N and a single
     /// cube turned 18.6 deg and slid 11 mm between the pads while they closed (a `slip` at
     /// 20 N). With the motor and the coupling on the same link both are solved together,
-    /// whatever the order: `tests/grasp_order.rs` pins that.
+    /// whatever the order: `tests/suite/grasp_order.rs` pins that.
     ///
     /// For a width measured between pads through a linkage ([`WidthMap::Pads`]) see
     /// [`Self::servo_through_table`].

@@ -1,7 +1,7 @@
 //! URDFs that are wrong (given with `--set robot.urdf=...`), and scene keys that do not fit
 //! the robot.
 
-use crate::case::{Case, edit, set_case, urdf_case};
+use super::case::{Case, edit, set_case, urdf_case};
 
 /// URDFs that are not valid: XML, elements, numbers, meshes.
 pub fn files_and_elements() -> Vec<Case> {

@@ -5,7 +5,7 @@
 //!
 //! Without `../shared` these tests say so and skip; `.ci/run` requires it.
 
-mod common;
+use crate::common;
 use common::{repo, third_party};
 
 use std::process::Command;

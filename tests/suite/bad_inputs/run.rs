@@ -5,7 +5,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-use crate::case::{Case, SceneText, default_scene_text, repo, scratch, ur5_text};
+use super::case::{Case, SceneText, default_scene_text, repo, scratch, ur5_text};
 
 /// What one run of the binary produced.
 pub struct Run {

@@ -209,7 +209,7 @@ fn write_munge_key(path: &Path) {
 fn slurm_conf(dir: &Path, node: &str, cpus: usize, ports: (u16, u16)) -> String {
     let d = dir.display();
     format!(
-        "# Written by tests/slurm.rs: a one-node cluster on localhost.
+        "# Written by tests/suite/slurm.rs: a one-node cluster on localhost.
 ClusterName=ur5cell-test
 SlurmctldHost={node}(127.0.0.1)
 SlurmctldPort={ctld}

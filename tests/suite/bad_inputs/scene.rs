@@ -1,7 +1,7 @@
 //! Scene files and `--set` overrides that are wrong: TOML syntax, unknown keys, wrong types,
 //! missing keys, bad numbers, impossible layouts and tasks, physics out of range.
 
-use crate::case::{Case, edit, scene_case, set_case};
+use super::case::{Case, edit, scene_case, set_case};
 
 /// TOML syntax, unknown keys and wrong types.
 pub fn syntax_keys_and_types() -> Vec<Case> {

@@ -1,7 +1,7 @@
 //! Inputs that load but go wrong while running: faults (exit 2) and missions that run and
 //! fail (exit 1).
 
-use crate::case::{Case, failing_case, run_error_case};
+use super::case::{Case, failing_case, run_error_case};
 
 /// Scenes that load but cannot run: the error comes while running.
 pub fn faults() -> Vec<Case> {

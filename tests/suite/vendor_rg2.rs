@@ -10,7 +10,7 @@
 //!
 //! Without `../shared` these tests say so and skip; `.ci/run` requires it.
 
-mod common;
+use crate::common;
 use common::{repo, third_party};
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -401,7 +401,7 @@ fn slipped(report: &RunReport) -> bool {
         .any(|k| matches!(k, FailureKind::Slip | FailureKind::Drop))
 }
 
-/// The grip is friction's, as with the project's RG2 (tests/grasp.rs): 10 % above Coulomb's
+/// The grip is friction's, as with the project's RG2 (tests/suite/grasp.rs): 10 % above Coulomb's
 /// bound `m (g + a) / (2 mu)` the cube is carried; 10 % below it slips, at pad friction 0.3.
 ///
 /// One difference is the linkage's, not the solver's: the pads swing on the knuckles' arc,

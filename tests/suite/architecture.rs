@@ -3,7 +3,6 @@
 //! only; only the crates the table allows depend on or name rapier3d, rapier3d-urdf, parry3d
 //! and urdf-rs. Change the table and the code together.
 
-#[path = "architecture/tidy.rs"]
 mod tidy;
 
 use std::collections::BTreeMap;

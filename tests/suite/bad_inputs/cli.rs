@@ -1,6 +1,6 @@
 //! Command lines that are wrong: `--set` keys and values, and malformed arguments.
 
-use crate::case::{Case, set_case, usage_case};
+use super::case::{Case, set_case, usage_case};
 
 /// Bad `--set` overrides and malformed command lines.
 pub fn command_line() -> Vec<Case> {
