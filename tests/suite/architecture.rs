@@ -3,6 +3,7 @@
 //! only; only the crates the table allows depend on or name rapier3d, rapier3d-urdf, parry3d
 //! and urdf-rs. Change the table and the code together.
 
+mod features;
 mod tidy;
 
 use std::collections::BTreeMap;
