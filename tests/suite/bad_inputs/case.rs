@@ -129,22 +129,14 @@ pub const fn urdf_case(
     }
 }
 
-/// A scene that loads but cannot run: the error comes while running (exit 2).
+/// A scene that loads but cannot run: the error comes while running (exit 2). The same case
+/// as [`set_case`]; the name says when the error comes.
 pub const fn run_error_case(
     name: &'static str,
     args: &'static [&'static str],
     needles: &'static [&'static str],
 ) -> Case {
-    Case {
-        name,
-        scene: SceneText::Edited(|t| t),
-        urdf: None,
-        args,
-        code: 2,
-        needles,
-        kind: None,
-        usage_error: false,
-    }
+    set_case(name, args, needles)
 }
 
 pub const fn failing_case(
