@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use runner::{Failure, TaskPlan};
+use runner::{Failure, MissionPlan};
 
 use crate::RunReport;
 
@@ -77,14 +77,27 @@ pub fn report_table(report: &RunReport) -> String {
     out
 }
 
-/// One mission's plan as `mission --plan` prints it under the mission's name: per task its
-/// grasp, place, carry height, target and IK branches, then one line per motion (its
-/// waypoints, goal and clearance); or the one line of the refusal.
-pub fn plan_text(planned: &Result<Vec<TaskPlan>, Failure>) -> String {
+/// One mission's plan as `mission --plan` prints it under the mission's name: the order the
+/// tasks are done in; per task its grasp, place, carry height, target, IK branches and
+/// planning time, then one line per motion (its waypoints, goal and clearance, and for a
+/// joint move how it was found); or the one line of the refusal.
+pub fn plan_text(planned: &Result<MissionPlan, Failure>) -> String {
     let mut out = String::new();
     match planned {
-        Ok(plans) => {
-            for p in plans {
+        Ok(plan) => {
+            let order: Vec<String> = plan.order.iter().map(usize::to_string).collect();
+            let reordered = plan.order.windows(2).any(|w| w[0] > w[1]);
+            let _ = writeln!(
+                out,
+                "  order: {}{}",
+                order.join(", "),
+                if reordered {
+                    " (reordered: a task waited for a later one)"
+                } else {
+                    ""
+                }
+            );
+            for p in &plan.plans {
                 let _ = writeln!(
                     out,
                     "  task {} {}: grasp yaw {:.1}°, place yaw {:.1}°, carry at z {:.3} m, target ({:.4}, {:.4}, {:.4}) m, branches {} / {}",
@@ -99,6 +112,8 @@ pub fn plan_text(planned: &Result<Vec<TaskPlan>, Failure>) -> String {
                     p.branches[0],
                     p.branches[1]
                 );
+                let _ = writeln!(out, "    planned in {:.1} ms", p.wall_time_s * 1e3);
+                let mut queries = p.queries.iter();
                 for s in &p.segments {
                     let q = |q: &[f64; 6]| {
                         q.iter()
@@ -111,9 +126,25 @@ pub fn plan_text(planned: &Result<Vec<TaskPlan>, Failure>) -> String {
                         _ => String::new(),
                     };
                     let goal = s.waypoints_q.last().map(q).unwrap_or_default();
+                    let how = match s.motion {
+                        runner::plan::Motion::Joint => queries.next().map_or(String::new(), |q| {
+                            if q.method == "template" {
+                                format!(", template ({:.2} ms)", q.wall_time_s * 1e3)
+                            } else {
+                                format!(
+                                    ", {} ({} samples, {} nodes, {:.1} ms)",
+                                    q.method,
+                                    q.samples,
+                                    q.nodes,
+                                    q.wall_time_s * 1e3
+                                )
+                            }
+                        }),
+                        _ => String::new(),
+                    };
                     let _ = writeln!(
                         out,
-                        "    {:<8} {:<7} {} waypoint(s), to [{goal}] rad{clear}",
+                        "    {:<8} {:<7} {} waypoint(s), to [{goal}] rad{clear}{how}",
                         s.phase.as_str(),
                         format!("{:?}", s.motion).to_lowercase(),
                         s.waypoints_q.len()

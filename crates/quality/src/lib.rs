@@ -25,6 +25,8 @@
 //! - `random`: at least 99.5 % of the random scenes pass (`scene::random`'s default
 //!   distribution, seeds from [`FIRST_SEED`], 10,000: none of the seeds the physics defaults
 //!   and the anchor thresholds were tuned on, [`TUNED_SEEDS`]);
+//! - `planning`: at least 99.5 % of the random scenes' missions are planned (none refused
+//!   before moving) and none touches anything; the planning queries' times are printed;
 //! - `determinism`: the default scene run again in a second process gives the same state hash.
 //!
 //! Each check is a module that measures (runs scenes) and judges (reads reports) apart, so
@@ -39,6 +41,7 @@ mod fixtures;
 mod in_hand;
 mod options;
 mod placement;
+mod planning;
 mod random;
 mod stacks;
 mod thresholds;
@@ -51,6 +54,7 @@ pub use error::QualityError;
 pub use in_hand::{IN_HAND_DEG, IN_HAND_M, IN_HAND_MARGIN, at_margin};
 pub use options::{FIRST_SEED, Options, TUNED_SEEDS, default_root, seeds_note};
 pub use placement::PLACEMENT_M;
+pub use planning::PLANNING_RATE;
 pub use random::RANDOM_PASS_RATE;
 pub use thresholds::{THRESHOLD_LADDER, THRESHOLD_TOLERANCE};
 
@@ -90,6 +94,7 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
     // Random scenes: pass rate, and in-hand motion at a margin.
     let reports = random::measure(options, &default);
     checks.push(random::judge(&reports, &options.seeds()));
+    checks.push(planning::judge(&reports));
     let labelled = std::iter::once(("default".to_string(), &first)).chain(
         reports
             .iter()

@@ -19,6 +19,10 @@ pub enum FailureKind {
     /// No collision-free path was found for a task (found before moving); the detail names
     /// the body in the way.
     NoPath,
+    /// No order of the mission's tasks can be done (found before moving): each remaining task
+    /// waits for another (its target is occupied by, or its cube carries, a cube that another
+    /// remaining task moves); the detail names the cycle.
+    NoOrder,
     /// The fingers closed fully: nothing between them.
     MissedGrasp,
     /// The held cube moved in the hand by more than the slip threshold.
@@ -55,10 +59,11 @@ pub enum FailureKind {
 
 impl FailureKind {
     /// Every kind, in declaration order.
-    pub const ALL: [FailureKind; 16] = [
+    pub const ALL: [FailureKind; 17] = [
         Self::IkUnreachable,
         Self::SingularPath,
         Self::NoPath,
+        Self::NoOrder,
         Self::MissedGrasp,
         Self::Slip,
         Self::Drop,
@@ -80,6 +85,7 @@ impl FailureKind {
             Self::IkUnreachable => "ik_unreachable",
             Self::SingularPath => "singular_path",
             Self::NoPath => "no_path",
+            Self::NoOrder => "no_order",
             Self::MissedGrasp => "missed_grasp",
             Self::Slip => "slip",
             Self::Drop => "drop",
@@ -100,7 +106,7 @@ impl FailureKind {
     pub fn is_planning(self) -> bool {
         matches!(
             self,
-            Self::IkUnreachable | Self::SingularPath | Self::NoPath
+            Self::IkUnreachable | Self::SingularPath | Self::NoPath | Self::NoOrder
         )
     }
 }

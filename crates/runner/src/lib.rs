@@ -21,6 +21,7 @@ mod clearance;
 mod execute;
 mod failure;
 mod judge;
+mod order;
 mod perturb;
 pub mod plan;
 mod report;
@@ -93,14 +94,15 @@ fn check_cubes<P: Plant>(plant: &P, scene: &Scene) -> Result<(), MissionError> {
 /// Plans every task of `mission` from the plant's current state, as the run does before
 /// anything moves: each task from where the previous one leaves the arm and the cubes (the
 /// cubes as perception sees them at the start, then at their planned targets). Nothing is
-/// stepped. The plans, or the first task that cannot be planned (with `time_s` 0).
+/// stepped. The plans in the order the tasks are done (see `order`), or the first task that
+/// cannot be planned (with `time_s` 0).
 pub fn plan_mission<P: Plant>(
     plant: &mut P,
     scene: &ValidScene,
     mission: &Mission,
     model: &UrModel,
     options: &RunOptions,
-) -> Result<Result<Vec<TaskPlan>, Failure>, MissionError> {
+) -> Result<Result<MissionPlan, Failure>, MissionError> {
     check_cubes(plant, scene)?;
     let mut exec = Exec::new(plant, scene, model, options);
     match preplan(&mut exec, mission) {
@@ -110,11 +112,40 @@ pub fn plan_mission<P: Plant>(
     }
 }
 
-fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<Vec<TaskPlan>, Stop> {
+/// The plans of a mission, in the order it is done.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionPlan {
+    /// The task indices (1-based) in the order they are done: the list's order, except
+    /// where a task had to wait (`order`).
+    pub order: Vec<usize>,
+    /// Every task's plan, in that order.
+    pub plans: Vec<TaskPlan>,
+}
+
+fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<MissionPlan, Stop> {
     let mut seen = exec.observed_poses()?;
     let mut q = exec.hold_q();
     let mut plans = Vec::new();
-    for (i, task) in mission.tasks.iter().enumerate() {
+    let mut remaining: Vec<usize> = (0..mission.tasks.len()).collect();
+    let mut order = Vec::new();
+    while !remaining.is_empty() {
+        let i = match order::next_task(exec.scene, &mission.tasks, &remaining, &seen) {
+            Ok(i) => i,
+            Err(cycle) => {
+                let first = cycle.first().map_or(remaining[0], |w| w.task);
+                exec.task = first + 1;
+                let detail = order::describe_cycle(&mission.tasks, &cycle);
+                let cube = mission.tasks[first].cube.clone();
+                return Err(Stop::Failed(exec.failure(
+                    FailureKind::NoOrder,
+                    Some(&cube),
+                    detail,
+                )));
+            }
+        };
+        remaining.retain(|&j| j != i);
+        order.push(i + 1);
+        let task = &mission.tasks[i];
         exec.task = i + 1;
         let planned = exec
             .planner
@@ -129,7 +160,7 @@ fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<Vec<Ta
         q = planned.place.retreat.q_goal();
     }
     exec.task = 0;
-    Ok(plans)
+    Ok(MissionPlan { order, plans })
 }
 
 /// Executes one mission on `plant`, which must be freshly built from `scene`.
@@ -158,6 +189,7 @@ pub fn run_mission<P: Plant>(
             grasp: None,
         })
         .collect();
+    let mut order = Vec::new();
     match preplan(&mut exec, mission) {
         Err(Stop::Failed(f)) => {
             if let Some(t) = f.task.and_then(|i| tasks.get_mut(i - 1)) {
@@ -166,8 +198,10 @@ pub fn run_mission<P: Plant>(
             failures.push(f);
         }
         Err(Stop::Error(e)) => return Err(e),
-        Ok(_) => {
-            for (i, task) in mission.tasks.iter().enumerate() {
+        Ok(plan) => {
+            order = plan.order;
+            for i in order.iter().map(|n| n - 1) {
+                let task = &mission.tasks[i];
                 tracing::info!(mission = %mission.name, task = i + 1, cube = %task.cube, "task");
                 exec.task_deadline_s = exec.plant.time_s() + scene.limits.task_timeout_s;
                 tasks[i].status = TaskStatus::Failed;
@@ -230,6 +264,7 @@ pub fn run_mission<P: Plant>(
         failures,
         sim_time_s: exec.plant.time_s() - exec.t0_s,
         steps: exec.steps,
+        order,
     })
 }
 

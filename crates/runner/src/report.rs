@@ -126,6 +126,10 @@ pub struct MissionReport {
     pub sim_time_s: f64,
     /// Steps taken.
     pub steps: u64,
+    /// The task numbers (1-based) in the order they were done: the scene's order, except
+    /// where a task had to wait for a later one (its target occupied, or its cube carrying a
+    /// cube that the later task moves); empty when the mission was refused before it moved.
+    pub order: Vec<usize>,
 }
 
 /// `x` with at most two decimals and no trailing zeros (20 -> "20", 9.530999 -> "9.53"), for

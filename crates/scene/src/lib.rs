@@ -115,6 +115,10 @@ pub struct Scene {
 
 /// The largest `physics.solver_iterations` accepted.
 const MAX_SOLVER_ITERATIONS: i64 = 1000;
+/// The largest `motion.plan_max_samples`.
+const MAX_PLAN_SAMPLES: i64 = 1_000_000;
+/// The largest `motion.plan_budget_s`, s.
+pub const MAX_PLAN_BUDGET_S: f64 = 60.0;
 /// The largest `physics.internal_pgs_iterations` accepted.
 const MAX_PGS_ITERATIONS: i64 = 100;
 
@@ -351,6 +355,14 @@ section! {
         /// Smallest distance the straight lines near a cube (descend, lift, place, retreat) keep;
         /// default 0.002 m. Must be >= 0.
         pub approach_clearance_m: f64 = 0.002,
+        /// Wall-clock budget of one sampling-based path search (RRT-Connect, tried when no
+        /// template move is clear), s; default 1.0. Must be in (0, 60] ([`MAX_PLAN_BUDGET_S`]).
+        /// The sample budget below ends a search first on any machine this project targets, so
+        /// a run stays deterministic; this one bounds the worst case.
+        pub plan_budget_s: f64 = 1.0,
+        /// Sample budget of one path search: it gives up after this many random samples;
+        /// default 2000. Must be in 1..=1000000.
+        pub plan_max_samples: usize = 2000 => ranged(1, MAX_PLAN_SAMPLES),
     }
 }
 

@@ -138,6 +138,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             open,
             closed,
             uncertainty_m,
+            searches_left: std::cell::Cell::new(0),
         };
         Self {
             plant,

@@ -32,7 +32,12 @@ impl<P: Plant> Exec<'_, P> {
         let mut world = World::new(self.scene, &seen, self.planner.uncertainty_m);
         world.remove_cube(name);
         let (support, yaws) = self.place_yaws(task, planned, &seen, &tcp_from_cube, target);
+        // The carry may need the search again, as the task's plan did.
         self.planner
+            .searches_left
+            .set(crate::plan::SEARCHES_PER_HEIGHT);
+        let place = self
+            .planner
             .plan_place(
                 &world,
                 name,
@@ -45,7 +50,9 @@ impl<P: Plant> Exec<'_, P> {
                 planned.pick.carry_z_m,
                 Some((planned.place.place_yaw_rad, planned.place.branch)),
             )
-            .map_err(|e| self.plan_failed(e, name))
+            .map_err(|e| self.plan_failed(e, name));
+        self.planner.searches_left.set(0);
+        place
     }
 
     fn place_yaws(

@@ -25,7 +25,11 @@ pub(super) struct Candidate {
 impl Planner<'_> {
     /// Every IK solution of `world_from_tcp` within the limits, each joint shifted by 2 pi
     /// nearest `q_ref`, plus the other 2 pi alternatives of the pan and wrist 3.
-    fn ik_all(&self, world_from_tcp: &Isometry3<f64>, q_ref: &Joints) -> Vec<(Joints, Branch)> {
+    pub(super) fn ik_all(
+        &self,
+        world_from_tcp: &Isometry3<f64>,
+        q_ref: &Joints,
+    ) -> Vec<(Joints, Branch)> {
         let result = self.model.ik_tcp(&self.base_from(world_from_tcp), q_ref[5]);
         let mut out: Vec<(Joints, Branch)> = Vec::new();
         let limits = &self.model.limits;

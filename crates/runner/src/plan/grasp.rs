@@ -8,7 +8,8 @@ use geometry::Solid;
 use nalgebra::Isometry3;
 
 use super::candidates::Candidate;
-use super::{PickPlan, PlanFailure, Planner, no_path, plan_error};
+use super::route::MoveSpec;
+use super::{Phase, PickPlan, PlanFailure, Planner, no_path, plan_error};
 use crate::clearance::{Carried, World, cube_shape, tcp_down};
 use crate::failure::FailureKind;
 use crate::support::yaw_of;
@@ -148,12 +149,19 @@ impl Planner<'_> {
                 near,
             )
             .map_err(|b| no_path(&b, "the lift"))?;
-        let (approach, approach_clear) = self
-            .joint_path(world, q_now, &candidate.q, open, None)
-            .map_err(|b| no_path(&b, "the approach"))?;
+        let spec = MoveSpec {
+            world,
+            robot: open,
+            carried: None,
+            phase: Phase::Approach,
+            what: "the approach",
+            cube,
+        };
+        let approach = self.route(&spec, q_now, &candidate.q)?;
         Ok(PickPlan {
-            approach,
-            approach_clear,
+            approach: approach.path,
+            approach_clear: approach.clear,
+            approach_query: approach.query,
             descend,
             descend_clear,
             lift,

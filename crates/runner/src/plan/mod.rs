@@ -34,23 +34,29 @@ mod candidates;
 mod grasp;
 mod heights;
 mod place;
+mod route;
+mod search;
 mod shapes;
+mod single;
 mod task_plan;
 
+use std::cell::Cell;
 use std::collections::BTreeMap;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use std::time::Instant;
 
 use control::{BodyRef, CartesianMove, CartesianOptions, Joints, PlanError};
 use kinematics::UrModel;
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Vector3};
 use scene::{Scene, Task};
 
-pub use task_plan::{Motion, Phase, Segment, TaskPlan};
+pub use single::{JointMovePlan, plan_joint_move};
+pub use task_plan::{Motion, Phase, Query, Segment, TaskPlan};
 pub(crate) use task_plan::{PickPlan, PlacePlan, Planned};
 
-use crate::clearance::{Allowed, Blocked, Carried, Checker, Clear, RobotGeometry, World};
+use crate::clearance::{Allowed, Blocked, Carried, Checker, Clear, RobotGeometry, World, tcp_down};
 use crate::failure::FailureKind;
-use crate::support::{base_table, place_target, support_of, support_yaw, target_support};
+use crate::support::{base_table, place_target, support_of, support_yaw, target_support, yaw_of};
 
 /// Gap left between a placed cube's bottom and its support when the fingers open, m.
 pub const PLACE_GAP_M: f64 = 0.001;
@@ -75,7 +81,14 @@ pub(crate) struct Planner<'a> {
     pub closed: BTreeMap<String, RobotGeometry>,
     /// How much to grow cubes for what perception may get wrong, m.
     pub uncertainty_m: f64,
+    /// How many more joint moves may call the search in this planning pass (0: templates
+    /// only). [`Planner::plan_task`] sets it per pass; a re-plan sets it for itself.
+    pub searches_left: Cell<usize>,
 }
+
+/// Searches allowed per carry height in the search pass: a task's two joint moves for the
+/// first few candidates (each search is bounded by `motion.plan_max_samples`).
+pub(crate) const SEARCHES_PER_HEIGHT: usize = 4;
 
 impl Planner<'_> {
     fn checker<'w>(&'w self, world: &'w World) -> Checker<'w> {
@@ -136,7 +149,8 @@ impl Planner<'_> {
         allowed
     }
 
-    /// The failure of a pose above `what` (the cube, the target) without an IK solution.
+    /// The failure of a pose above `what` (the cube, the target) without an IK solution: a
+    /// route that is out of reach (`no_path`; a lower carry height may do).
     fn unreachable_above(&self, above: &Isometry3<f64>, q_ref: &Joints, what: &str) -> PlanFailure {
         let reason = self
             .model
@@ -146,7 +160,7 @@ impl Planner<'_> {
                 u.to_string()
             });
         PlanFailure {
-            kind: FailureKind::IkUnreachable,
+            kind: FailureKind::NoPath,
             detail: format!(
                 "the pose above {what} {} is unreachable: {reason}",
                 fmt_p(above)
@@ -155,12 +169,19 @@ impl Planner<'_> {
     }
 
     /// Plans a whole task from the arm at `q_now`, the cubes where `seen` says.
+    ///
+    /// First the cube's and the target's own poses must be reachable (else `ik_unreachable`:
+    /// nothing else is named so). Then two passes over the carry heights
+    /// ([`Self::carry_heights`]): the templates only at every height, then the search allowed
+    /// ([`SEARCHES_PER_HEIGHT`] per height) at the heights marked for it. The first plan found
+    /// is the plan; otherwise the first failure of the search pass (or of the first pass).
     pub fn plan_task(
         &self,
         task: &Task,
         seen: &BTreeMap<String, Isometry3<f64>>,
         q_now: &Joints,
     ) -> Result<Planned, PlanFailure> {
+        let started = Instant::now();
         let cube = task.cube.as_str();
         let Some(world_from_cube) = seen.get(cube).copied() else {
             return Err(PlanFailure {
@@ -172,53 +193,148 @@ impl Planner<'_> {
         world.nominal(self.scene, cube);
         let mut carried_world = world.clone();
         carried_world.remove_cube(cube);
-        let support = support_of(self.scene, seen, cube);
         let target = place_target(self.scene, task, seen);
-        let target_support = target_support(task);
-        let support_yaw = support_yaw(task, seen);
-        let mut last = None;
-        let heights = self.carry_heights(&world, cube, world_from_cube.translation.z, target.z);
-        for carry_z in heights {
-            let pick =
-                match self.plan_pick(&world, cube, &world_from_cube, &support, q_now, carry_z) {
-                    Ok(p) => p,
-                    Err(e) => {
-                        let retry = e.kind == FailureKind::NoPath;
-                        last = Some(e);
-                        if retry {
-                            continue;
-                        }
-                        break;
+        self.reachable(&world_from_cube, target, task, q_now)?;
+        let ctx = TaskTry {
+            task,
+            world: &world,
+            carried_world: &carried_world,
+            world_from_cube,
+            support: support_of(self.scene, seen, cube),
+            target,
+            target_support: target_support(task),
+            support_yaw: support_yaw(task, seen),
+            q_now,
+        };
+        let heights =
+            self.carry_heights(&world, cube, &world_from_cube.translation.vector, &target);
+        let mut first = None;
+        let mut searched = None;
+        for search in [false, true] {
+            for h in heights.iter().filter(|h| !search || h.search) {
+                self.searches_left
+                    .set(if search { SEARCHES_PER_HEIGHT } else { 0 });
+                match self.plan_at(&ctx, h.z) {
+                    Ok((pick, place)) => {
+                        self.searches_left.set(0);
+                        return Ok(Planned {
+                            pick,
+                            place,
+                            wall_time_s: started.elapsed().as_secs_f64(),
+                        });
                     }
-                };
-            let yaws = self.place_yaws(&pick, &world_from_cube, target, support_yaw);
-            match self.plan_place(
-                &carried_world,
-                cube,
-                &pick.tcp_from_cube,
-                &pick.lift.q_goal(),
-                target,
-                &target_support,
-                &yaws,
-                task.release_height_m,
-                carry_z,
-                None,
-            ) {
-                Ok(place) => return Ok(Planned { pick, place }),
-                Err(e) => {
-                    let retry = e.kind == FailureKind::NoPath;
-                    last = Some(e);
-                    if !retry {
-                        break;
+                    Err(e) if search => {
+                        searched.get_or_insert(e);
+                    }
+                    Err(e) => {
+                        first.get_or_insert(e);
                     }
                 }
             }
         }
-        Err(last.unwrap_or(PlanFailure {
+        self.searches_left.set(0);
+        Err(searched.or(first).unwrap_or(PlanFailure {
             kind: FailureKind::NoPath,
-            detail: "no plan".into(),
+            detail: "no carry height to try".into(),
         }))
     }
+
+    /// The pick and the place of a task at one carry height.
+    fn plan_at(
+        &self,
+        ctx: &TaskTry<'_>,
+        carry_z: f64,
+    ) -> Result<(PickPlan, PlacePlan), PlanFailure> {
+        let cube = ctx.task.cube.as_str();
+        let pick = self.plan_pick(
+            ctx.world,
+            cube,
+            &ctx.world_from_cube,
+            &ctx.support,
+            ctx.q_now,
+            carry_z,
+        )?;
+        let yaws = self.place_yaws(&pick, &ctx.world_from_cube, ctx.target, ctx.support_yaw);
+        let place = self.plan_place(
+            ctx.carried_world,
+            cube,
+            &pick.tcp_from_cube,
+            &pick.lift.q_goal(),
+            ctx.target,
+            &ctx.target_support,
+            &yaws,
+            ctx.task.release_height_m,
+            carry_z,
+            None,
+        )?;
+        Ok((pick, place))
+    }
+
+    /// `ik_unreachable` when no grasp pose of the cube (TCP down at any face pair) or no
+    /// release pose at the target (TCP down at any of eight yaws) has an IK solution within
+    /// the joint limits: the cube's or the target's own pose, not a route to it.
+    fn reachable(
+        &self,
+        world_from_cube: &Isometry3<f64>,
+        target: Vector3<f64>,
+        task: &Task,
+        q_ref: &Joints,
+    ) -> Result<(), PlanFailure> {
+        let cube_yaw = yaw_of(&world_from_cube.rotation);
+        let grasps = (0..4).map(|k| {
+            tcp_down(
+                world_from_cube.translation.vector,
+                cube_yaw + f64::from(k) * FRAC_PI_2,
+            )
+        });
+        self.any_reachable(grasps, q_ref, "the grasp pose of the cube")?;
+        let release = target + Vector3::new(0.0, 0.0, PLACE_GAP_M + task.release_height_m);
+        let releases = (0..8).map(|k| tcp_down(release, f64::from(k) * FRAC_PI_4));
+        self.any_reachable(releases, q_ref, "the release pose at the target")
+    }
+
+    fn any_reachable(
+        &self,
+        poses: impl Iterator<Item = Isometry3<f64>>,
+        q_ref: &Joints,
+        what: &str,
+    ) -> Result<(), PlanFailure> {
+        let mut first = None;
+        for pose in poses {
+            if !self.ik_all(&pose, q_ref).is_empty() {
+                return Ok(());
+            }
+            first.get_or_insert(pose);
+        }
+        let pose = first.unwrap_or_else(Isometry3::identity);
+        let reason = self
+            .model
+            .ik_tcp(&self.base_from(&pose), q_ref[5])
+            .unreachable()
+            .map_or("no solution within the joint limits".to_string(), |u| {
+                u.to_string()
+            });
+        Err(PlanFailure {
+            kind: FailureKind::IkUnreachable,
+            detail: format!(
+                "{what} {} is unreachable at any yaw: {reason}",
+                fmt_p(&pose)
+            ),
+        })
+    }
+}
+
+/// What every carry height of one task is tried with.
+struct TaskTry<'a> {
+    task: &'a Task,
+    world: &'a World,
+    carried_world: &'a World,
+    world_from_cube: Isometry3<f64>,
+    support: BodyRef,
+    target: Vector3<f64>,
+    target_support: BodyRef,
+    support_yaw: Option<f64>,
+    q_now: &'a Joints,
 }
 
 pub(super) fn no_path(blocked: &Blocked, what: &str) -> PlanFailure {
@@ -231,7 +347,8 @@ pub(super) fn no_path(blocked: &Blocked, what: &str) -> PlanFailure {
 pub(super) fn plan_error(e: PlanError, what: &str) -> PlanFailure {
     PlanFailure {
         kind: match e {
-            PlanError::Unreachable { .. } => FailureKind::IkUnreachable,
+            // A line between reachable poses that leaves the workspace: the route, not a pose.
+            PlanError::Unreachable { .. } => FailureKind::NoPath,
             _ => FailureKind::SingularPath,
         },
         detail: format!("{what}: {e}"),

@@ -10,7 +10,10 @@ use kinematics::Branch;
 use nalgebra::{Isometry3, Vector3};
 
 use super::candidates::Candidate;
-use super::{PLACE_GAP_M, PickPlan, PlacePlan, PlanFailure, Planner, no_path, plan_error, wrap};
+use super::route::MoveSpec;
+use super::{
+    PLACE_GAP_M, Phase, PickPlan, PlacePlan, PlanFailure, Planner, no_path, plan_error, wrap,
+};
 use crate::clearance::{Carried, World, cube_shape, tcp_down};
 use crate::failure::FailureKind;
 use crate::support::yaw_of;
@@ -177,18 +180,19 @@ impl Planner<'_> {
                 near,
             )
             .map_err(|b| no_path(&b, "the release and retreat"))?;
-        let (carry, carry_clear) = self
-            .joint_path(
-                world,
-                ctx.q_lift_end,
-                &candidate.q,
-                closed,
-                Some(&ctx.carried),
-            )
-            .map_err(|b| no_path(&b, "the carry"))?;
+        let spec = MoveSpec {
+            world,
+            robot: closed,
+            carried: Some(&ctx.carried),
+            phase: Phase::Carry,
+            what: "the carry",
+            cube,
+        };
+        let carry = self.route(&spec, ctx.q_lift_end, &candidate.q)?;
         Ok(PlacePlan {
-            carry,
-            carry_clear,
+            carry: carry.path,
+            carry_clear: carry.clear,
+            carry_query: carry.query,
             place,
             place_clear,
             retreat,

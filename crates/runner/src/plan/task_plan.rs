@@ -76,6 +76,22 @@ pub struct Segment {
     pub closest: Option<String>,
 }
 
+/// How one joint move was found: a planning query, for the report and `--plan`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Query {
+    /// The phase the move belongs to.
+    pub phase: Phase,
+    /// `template` (a fixed shape: straight, pan first, pan last, through a compact posture)
+    /// or `rrt_connect` (the search).
+    pub method: &'static str,
+    /// The search's random samples (0 for a template).
+    pub samples: usize,
+    /// The search's tree nodes (0 for a template).
+    pub nodes: usize,
+    /// Wall-clock time of the query, s: the templates tried, and the search if it ran.
+    pub wall_time_s: f64,
+}
+
 /// A task's plan, computed before it moves.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TaskPlan {
@@ -95,6 +111,11 @@ pub struct TaskPlan {
     pub branches: [String; 2],
     /// The motions in order.
     pub segments: Vec<Segment>,
+    /// The planning queries of its two joint moves (the approach, the carry): how each was
+    /// found and what it took.
+    pub queries: Vec<Query>,
+    /// Wall-clock time of planning the whole task (every candidate and height tried), s.
+    pub wall_time_s: f64,
 }
 
 /// The pick half of a task: approach, descend, lift.
@@ -102,6 +123,7 @@ pub struct TaskPlan {
 pub(crate) struct PickPlan {
     pub approach: Vec<Joints>,
     pub approach_clear: Option<Clear>,
+    pub approach_query: Query,
     pub descend: CartesianMove,
     pub descend_clear: Option<Clear>,
     pub lift: CartesianMove,
@@ -118,6 +140,7 @@ pub(crate) struct PickPlan {
 pub(crate) struct PlacePlan {
     pub carry: Vec<Joints>,
     pub carry_clear: Option<Clear>,
+    pub carry_query: Query,
     pub place: CartesianMove,
     pub place_clear: Option<Clear>,
     pub retreat: CartesianMove,
@@ -132,11 +155,17 @@ pub(crate) struct PlacePlan {
 pub(crate) struct Planned {
     pub pick: PickPlan,
     pub place: PlacePlan,
+    /// Wall-clock time of planning it, s.
+    pub wall_time_s: f64,
 }
 
 impl Planned {
     /// The plan as a value for reports and recordings.
     pub fn to_plan(&self, task: usize, cube: &str) -> TaskPlan {
+        let queries = vec![
+            self.pick.approach_query.clone(),
+            self.place.carry_query.clone(),
+        ];
         let seg = |phase, motion, waypoints_q: Vec<Joints>, clear: &Option<Clear>| Segment {
             phase,
             motion,
@@ -181,6 +210,8 @@ impl Planned {
                     &l.retreat_clear,
                 ),
             ],
+            queries,
+            wall_time_s: self.wall_time_s,
         }
     }
 }

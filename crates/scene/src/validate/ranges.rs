@@ -264,6 +264,12 @@ fn motion_ranges(scene: &Scene, out: &mut Vec<Problem>) {
         m.approach_clearance_m,
         NonNegative,
     );
+    rule(
+        out,
+        "motion.plan_budget_s".into(),
+        m.plan_budget_s,
+        PositiveAtMost(crate::MAX_PLAN_BUDGET_S),
+    );
 
     let l = &scene.limits;
     rule(
