@@ -3,6 +3,7 @@
 //! distribution covers what the module doc promises, a seed always gives the same scene, a
 //! generated scene survives TOML, and bad specs or impossible cells give errors, not hangs.
 
+mod pinned;
 mod rules;
 mod spec_errors;
 

@@ -1,0 +1,42 @@
+//! The `seed_cell` preset is today's distribution, bit for bit: a hash of the scenes that
+//! seeds 1..=50 give, computed on the generator before presets existed.
+
+use std::path::Path;
+
+use scene::Scene;
+use scene::random::{RandomSpec, generate};
+
+use super::{base, default_path};
+
+/// FNV-1a, 64 bits: a hash with no dependency and the same value everywhere.
+fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01B3)
+    })
+}
+
+/// The hash of every scene `spec` gives for seeds 1..=50, written without the checkout's
+/// absolute paths (URDFs relative to `scenes/`, no source line).
+pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
+    let base = base();
+    let folder = default_path()
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    (1..=50u64).fold(0xCBF2_9CE4_8422_2325, |h, seed| {
+        let mut scene: Scene = generate(&base, spec, seed)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
+            .into_scene();
+        scene.source = None;
+        fnv1a(h, scene.to_toml_string_relative_to(&folder).as_bytes())
+    })
+}
+
+#[test]
+fn the_seed_cell_preset_is_the_generator_before_presets() {
+    // Computed on commit 3191347 (before presets) with `RandomSpec::default()`.
+    let hash = hash_of_seeds(&RandomSpec::default());
+    assert_eq!(hash, PINNED, "{hash:#018x}");
+}
+
+const PINNED: u64 = 0x113d_f9a0_7896_2377;
