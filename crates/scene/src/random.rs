@@ -129,22 +129,31 @@
 //! - Stability under the base's `perturb` or perception noise beyond the spacing's 2 cm.
 //! - That the mission does something visible: a task may put a cube back near where it was.
 
+mod cell;
+mod draw;
 mod error;
+mod fingers;
 mod layout;
 mod math;
 mod rng;
 mod spec;
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
+pub use cell::{OBSTACLE_GAP_M, PILLAR_DISTANCE_M, TABLE_GAP_M, WALL_GAP_MAX_M};
 pub use error::RandomError;
-pub use spec::RandomSpec;
+pub use fingers::{FINGER_GAP_M, YAW_STEPS};
+pub use spec::{MAX_OBSTACLES, MAX_WORK_TABLES, Preset, RandomSpec};
 
-use layout::{Cell, Piles, Rest, Spot, WorkTable};
+use draw::Draw;
+use fingers::Fingers;
+use layout::{Cell, Rest, WorkTable};
 use rng::SplitMix64;
 
-use crate::{Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Task, ValidScene, keys};
+use crate::{
+    Cube, MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Table, Task, ValidScene, keys,
+};
 
 /// The colours of the cubes `c1`, `c2`, ... in order: Okabe and Ito's colour-blind-safe
 /// palette (orange, sky blue, bluish green, yellow, blue, vermillion, reddish purple, black).
@@ -189,24 +198,40 @@ pub fn cube_name(i: usize) -> String {
     format!("c{}", i + 1)
 }
 
-/// A random scene in the cell of `base` (its cubes and missions are replaced) drawn from
-/// `spec` with `seed`. See the module doc for the distribution and what it guarantees.
-/// The scene is validated before it is returned, so it comes as a [`ValidScene`].
+/// A random scene in the cell of `base` (its cubes and missions are replaced; with the
+/// `wide` preset its tables too, all but the robot's) drawn from `spec` with `seed`. See the
+/// module doc for the distribution and what it guarantees. The scene is validated before it
+/// is returned, so it comes as a [`ValidScene`].
 pub fn generate(base: &Scene, spec: &RandomSpec, seed: u64) -> Result<ValidScene, RandomError> {
     spec.validate()?;
     check_cell(base)?;
-    let cell = Cell {
-        tables: work_tables(base, spec)?,
-        axis_m: [base.robot.base_position_m[0], base.robot.base_position_m[1]],
-        spec,
-    };
+    let axis_m = [base.robot.base_position_m[0], base.robot.base_position_m[1]];
     let grip = Grip::new(base, spec)?;
-
+    let seed_tables = match spec.preset {
+        Preset::SeedCell => Some(work_tables(base, spec)?),
+        Preset::Wide => None,
+    };
     let mut rng = SplitMix64::new(seed);
     for _ in 0..MAX_SCENE_ATTEMPTS {
-        if let Some(mut draw) = Draw::new(&cell, &mut rng) {
-            let force_n = grip.force_n(&mut draw, &mut rng)?;
-            let scene = draw.scene(base, force_n, seed);
+        let scene = match &seed_tables {
+            Some(tables) => {
+                let cell = Cell {
+                    tables: tables.clone(),
+                    axis_m,
+                    spec,
+                    fingers: None,
+                };
+                match Draw::new(&cell, &mut rng) {
+                    Some(mut draw) => {
+                        let force_n = grip.force_n(&mut draw, &mut rng)?;
+                        Some(scene_of(&draw, base, force_n, seed, None))
+                    }
+                    None => None,
+                }
+            }
+            None => wide_attempt(base, spec, &grip, seed, &mut rng)?,
+        };
+        if let Some(scene) = scene {
             return scene
                 .validated()
                 .map_err(|source| RandomError::Generated { seed, source });
@@ -216,6 +241,60 @@ pub fn generate(base: &Scene, spec: &RandomSpec, seed: u64) -> Result<ValidScene
         attempts: MAX_SCENE_ATTEMPTS,
         seed,
     })
+}
+
+/// One whole-scene draw of the `wide` preset: the cell, then the cubes and tasks in it;
+/// `Ok(None)` if something found no room.
+fn wide_attempt(
+    base: &Scene,
+    spec: &RandomSpec,
+    grip: &Grip<'_>,
+    seed: u64,
+    rng: &mut SplitMix64,
+) -> Result<Option<Scene>, RandomError> {
+    let axis_m = [base.robot.base_position_m[0], base.robot.base_position_m[1]];
+    // `check_cell` passed, so the robot stands on a table.
+    let Some((robot_name, robot)) =
+        crate::validate::robot_table(base).and_then(|name| base.tables.get_key_value(name))
+    else {
+        return Err(RandomError::NoWorkTable {
+            robot_table: "none".to_string(),
+        });
+    };
+    let Some(built) = cell::build(spec, robot_name, robot, axis_m, rng) else {
+        return Ok(None);
+    };
+    let blockers: Vec<(&str, &Table)> = std::iter::once((robot_name.as_str(), robot))
+        .chain(
+            built
+                .work
+                .iter()
+                .chain(&built.obstacles)
+                .map(|(n, t)| (n.as_str(), t)),
+        )
+        .collect();
+    let cell = Cell {
+        tables: built
+            .work
+            .iter()
+            .map(|(name, table)| WorkTable { name, table })
+            .collect(),
+        axis_m,
+        spec,
+        fingers: Some(Fingers::new(
+            base.gripper.open_width_m,
+            spec.finger_m,
+            blockers,
+        )),
+    };
+    let Some(mut draw) = Draw::new(&cell, rng) else {
+        return Ok(None);
+    };
+    let force_n = grip.force_n(&mut draw, rng)?;
+    let tables: BTreeMap<String, Table> = std::iter::once((robot_name.clone(), robot.clone()))
+        .chain(built.work.iter().chain(&built.obstacles).cloned())
+        .collect();
+    Ok(Some(scene_of(&draw, base, force_n, seed, Some(tables))))
 }
 
 /// The base scene's cell, without its cubes and missions, must validate.
@@ -334,143 +413,73 @@ impl<'a> Grip<'a> {
     }
 }
 
-/// One drawn cube.
-#[derive(Debug, Clone, Copy)]
-struct DrawnCube<'a> {
-    edge_m: f64,
-    yaw_rad: f64,
-    mass_kg: f64,
-    start: Spot<'a>,
-}
-
-/// One draw of the whole scene: the cubes and the tasks (cube index, where it goes).
-#[derive(Debug)]
-struct Draw<'a> {
-    cubes: Vec<DrawnCube<'a>>,
-    tasks: Vec<(usize, Rest<'a>)>,
-}
-
-impl<'a> Draw<'a> {
-    /// A whole scene, or `None` if some spot was not found in its tries.
-    fn new(cell: &Cell<'a>, rng: &mut SplitMix64) -> Option<Self> {
-        let spec = cell.spec;
-        let count = rng.inclusive(spec.cubes);
-        let mut cubes: Vec<DrawnCube<'a>> = Vec::with_capacity(count);
-        for _ in 0..count {
-            let edge_m = rng.uniform(spec.edge_m);
-            let yaw_rad = rng.uniform([-spec.yaw_rad, spec.yaw_rad]);
-            let mass_kg = rng.log_uniform(spec.mass_kg);
-            // The turned square's half extent along the table's (axis-aligned) axes.
-            let (sin, cos) = math::sin_cos(yaw_rad);
-            let reach = edge_m / 2.0 * (sin.abs() + cos.abs());
-            let in_use: Vec<[f64; 2]> = cubes.iter().map(|c| c.start.world_m()).collect();
-            let start = cell.draw_spot(rng, reach, &in_use)?;
-            cubes.push(DrawnCube {
-                edge_m,
-                yaw_rad,
-                mass_kg,
-                start,
-            });
-        }
-
-        let mut piles = Piles::new(cubes.iter().map(|c| c.start));
-        let count = rng.inclusive(spec.tasks);
-        let mut tasks = Vec::with_capacity(count);
-        for _ in 0..count {
-            let clear: Vec<usize> = (0..piles.len()).filter(|i| piles.is_clear(*i)).collect();
-            let cube = *rng.choose(&clear)?;
-            let edge_m = cubes.get(cube)?.edge_m;
-            let target = Self::target(cell, &piles, cube, edge_m, rng)?;
-            piles.put(cube, target);
-            tasks.push((cube, target));
-        }
-        Some(Self { cubes, tasks })
+/// The scene: `base` with `draw`'s cubes, mission, grip and mission budget, and
+/// `tables` if the draw built its own.
+fn scene_of(
+    draw: &Draw<'_>,
+    base: &Scene,
+    force_n: f64,
+    seed: u64,
+    tables: Option<BTreeMap<String, Table>>,
+) -> Scene {
+    let mut scene = base.clone();
+    if let Some(tables) = tables {
+        scene.tables = tables;
     }
-
-    /// Where a task takes clear cube `cube`: a stack's top with `stack_probability` (if one
-    /// qualifies), else a free table spot.
-    fn target(
-        cell: &Cell<'a>,
-        piles: &Piles<'a>,
-        cube: usize,
-        edge_m: f64,
-        rng: &mut SplitMix64,
-    ) -> Option<Rest<'a>> {
-        let spec = cell.spec;
-        if rng.chance(spec.stack_probability) {
-            let tops: Vec<usize> = (0..piles.len())
-                .filter(|&j| {
-                    // The cube under `cube` is not clear, so no task is a no-op.
-                    j != cube && piles.is_clear(j) && piles.height(j) < spec.stack_max
-                })
-                .collect();
-            if let Some(&on) = rng.choose(&tops) {
-                return Some(Rest::OnCube(on));
-            }
-        }
-        let in_use = piles.spots_in_use_without(cube);
-        let reach = edge_m * std::f64::consts::FRAC_1_SQRT_2;
-        cell.draw_spot(rng, reach, &in_use).map(Rest::Table)
-    }
-
-    /// The scene: `base` with this draw's cubes, mission, grip and mission budget.
-    fn scene(&self, base: &Scene, force_n: f64, seed: u64) -> Scene {
-        let mut scene = base.clone();
-        scene.cubes = self
-            .cubes
-            .iter()
-            .zip(PALETTE)
-            .enumerate()
-            .map(|(i, (c, color_rgb))| {
-                let [x, y] = c.start.world_m();
-                let cube = Cube {
-                    position_m: [x, y, c.start.table.table.top_z_m + c.edge_m / 2.0],
-                    yaw_rad: c.yaw_rad,
-                    size_m: c.edge_m,
-                    mass_kg: c.mass_kg,
-                    friction: Cube::default().friction,
-                    color_rgb,
-                };
-                (cube_name(i), cube)
-            })
-            .collect();
-        let tasks: Vec<Task> = self
-            .tasks
-            .iter()
-            .map(|(cube, rest)| Task {
-                cube: cube_name(*cube),
-                place: match rest {
-                    Rest::Table(spot) => Place::Table {
-                        table: spot.table.name.to_string(),
-                        at_m: spot.at_m,
-                    },
-                    Rest::OnCube(on) => Place::OnCube { on: cube_name(*on) },
+    scene.cubes = draw
+        .cubes
+        .iter()
+        .zip(PALETTE)
+        .enumerate()
+        .map(|(i, (c, color_rgb))| {
+            let [x, y] = c.start.world_m();
+            let cube = Cube {
+                position_m: [x, y, c.start.table.table.top_z_m + c.edge_m / 2.0],
+                yaw_rad: c.yaw_rad,
+                size_m: c.edge_m,
+                mass_kg: c.mass_kg,
+                friction: Cube::default().friction,
+                color_rgb,
+            };
+            (cube_name(i), cube)
+        })
+        .collect();
+    let tasks: Vec<Task> = draw
+        .tasks
+        .iter()
+        .map(|(cube, rest)| Task {
+            cube: cube_name(*cube),
+            place: match rest {
+                Rest::Table(spot) => Place::Table {
+                    table: spot.table.name.to_string(),
+                    at_m: spot.at_m,
                 },
-                release_height_m: 0.0,
-                offset_m: [0.0, 0.0],
-            })
-            .collect();
-        let budget_s = MISSION_SLACK_S
-            + base.verdict.settle_s
-            + base.limits.task_timeout_s * tasks.len() as f64;
-        scene.limits.mission_timeout_s = budget_s.min(MAX_TIMEOUT_S);
-        scene.missions = vec![Mission {
-            name: MISSION_NAME.to_string(),
-            tasks,
-        }];
-        scene.gripper.force_n = force_n;
-        let name = match &base.source {
-            Some(path) => format!("<random seed {seed} in {}>", path.display()),
-            None => format!("<random seed {seed}>"),
-        };
-        scene.source = Some(PathBuf::from(name));
-        scene
-    }
+                Rest::OnCube(on) => Place::OnCube { on: cube_name(*on) },
+            },
+            release_height_m: 0.0,
+            offset_m: [0.0, 0.0],
+        })
+        .collect();
+    let budget_s =
+        MISSION_SLACK_S + base.verdict.settle_s + base.limits.task_timeout_s * tasks.len() as f64;
+    scene.limits.mission_timeout_s = budget_s.min(MAX_TIMEOUT_S);
+    scene.missions = vec![Mission {
+        name: MISSION_NAME.to_string(),
+        tasks,
+    }];
+    scene.gripper.force_n = force_n;
+    let name = match &base.source {
+        Some(path) => format!("<random seed {seed} in {}>", path.display()),
+        None => format!("<random seed {seed}>"),
+    };
+    scene.source = Some(PathBuf::from(name));
+    scene
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use layout::{Piles, Spot};
 
     #[test]
     fn piles_track_heights_and_spots() {

@@ -1,6 +1,7 @@
 //! What a draw works on: the work tables and their free spots ([`Cell`]), and where every
 //! cube rests as the drawn mission runs ([`Piles`]).
 
+use super::fingers::Fingers;
 use super::rng::SplitMix64;
 use super::{MAX_SPOT_TRIES, RandomSpec};
 use crate::Table;
@@ -46,19 +47,22 @@ pub(super) struct Cell<'a> {
     pub axis_m: [f64; 2],
     /// The spec's spot rules (radius, spacing, table margin).
     pub spec: &'a RandomSpec,
+    /// The `wide` preset's finger rule, with every table the fingers could meet.
+    pub fingers: Option<Fingers<'a>>,
 }
 
 impl<'a> Cell<'a> {
     /// A spot drawn uniformly among those where a footprint reaching `reach` from its centre
     /// along both table axes stays `table_margin_m` inside the top, whose distance from the
     /// base axis is within `radius_m`, and which is `spacing_m` from every point of
-    /// `in_use`. Each try draws a table, then a point on it; `None` after
-    /// [`MAX_SPOT_TRIES`] tries.
+    /// `in_use`, and which `accept` accepts (the finger rule). Each try draws a table, then a
+    /// point on it; `None` after [`MAX_SPOT_TRIES`] tries.
     pub fn draw_spot(
         &self,
         rng: &mut SplitMix64,
         reach: f64,
         in_use: &[[f64; 2]],
+        accept: impl Fn(&Spot<'a>) -> bool,
     ) -> Option<Spot<'a>> {
         let [r_min, r_max] = self.spec.radius_m;
         for _ in 0..MAX_SPOT_TRIES {
@@ -83,6 +87,9 @@ impl<'a> Cell<'a> {
             {
                 continue;
             }
+            if !accept(&spot) {
+                continue;
+            }
             return Some(spot);
         }
         None
@@ -96,6 +103,13 @@ pub(super) enum Rest<'a> {
     Table(Spot<'a>),
     /// On the cube with this index.
     OnCube(usize),
+}
+
+impl Rest<'_> {
+    /// Whether this is on cube `i`.
+    pub fn is_on(&self, i: usize) -> bool {
+        matches!(self, Rest::OnCube(j) if *j == i)
+    }
 }
 
 /// Where every cube (by index) rests at one moment of the mission. A cube on a table is
@@ -141,6 +155,16 @@ impl<'a> Piles<'a> {
             _ => None,
         })
         .take(self.rest.len())
+    }
+
+    /// Where cube `i` rests.
+    pub fn rest(&self, i: usize) -> Option<Rest<'a>> {
+        self.rest.get(i).copied()
+    }
+
+    /// The bottom cube of cube `i`'s pile (`i` itself if it is on a table).
+    pub fn bottom(&self, i: usize) -> usize {
+        self.down_from(i).last().unwrap_or(i)
     }
 
     /// The height of cube `i` in its pile, in cubes (1 on the table).

@@ -1,6 +1,6 @@
-//! [`RandomSpec`]: the parameters of the random-scene distribution, their defaults, their
-//! checks and their TOML form (`[random]`). Why each default is what it is: the module doc
-//! of [`crate::random`].
+//! [`RandomSpec`]: the parameters of the random-scene distribution, their defaults (by
+//! [`Preset`]), their checks and their TOML form (`[random]`). Why each default is what it
+//! is: the module doc of [`crate::random`].
 
 use serde::{Deserialize, Serialize};
 
@@ -9,11 +9,28 @@ use crate::read::{closest, number};
 use crate::validate::{self, Rule};
 use crate::{MAX_GRIP_FORCE_N, Problem, keys};
 
-/// The parameters of the distribution. [`Default`] is the broad distribution of the module
-/// doc; every field has a default, so a TOML table may set any subset of them.
+/// A named starting point for a spec: the defaults that explicit keys then override.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// The seed's distribution in the base scene's own cell (its tables), exactly as before
+    /// presets existed: the same seed gives the same scene. The default.
+    #[default]
+    SeedCell,
+    /// The generator builds the cell too: 3-5 work tables at any bearing, pillars and low
+    /// walls between and beside them, heavier cubes, thinner grip margins, crowded spots and
+    /// tasks given in an order that needs reordering ([`RandomSpec::wide`]).
+    Wide,
+}
+
+/// The parameters of the distribution. [`Default`] is the `seed_cell` preset, the broad
+/// distribution of the module doc; [`RandomSpec::wide`] the `wide` one. Every field has a
+/// default, so a TOML table may set any subset of them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RandomSpec {
+    /// The preset whose defaults the other keys override; default `seed_cell`.
+    pub preset: Preset,
     /// Inclusive range of the cube count, drawn uniformly; default [1, 6]. At least 1, at
     /// most [`MAX_CUBES`].
     pub cubes: [usize; 2],
@@ -55,11 +72,54 @@ pub struct RandomSpec {
     /// How far inside its table top's edge a cube's footprint stays; default 0.01 m. Not
     /// negative.
     pub table_margin_m: f64,
+    /// The chance, after each task that moves a cube off a table spot or off another cube,
+    /// that the next task depends on it and the two are given in the order that fails
+    /// (`seed_cell` 0, `wide` 0.3). In [0, 1].
+    pub reorder_probability: f64,
+    /// `wide` only: one finger of the open gripper, [thickness along the opening, width
+    /// across it]; default [0.016, 0.020] m (the RG2 model's 8 mm pad and 8 mm bar, 20 mm
+    /// wide). Positive.
+    pub finger_m: [f64; 2],
+    /// `wide` only: inclusive range of the work-table count; default [3, 5]. At least 1, at
+    /// most [`MAX_WORK_TABLES`].
+    pub work_tables: [usize; 2],
+    /// `wide` only: a work table's centre's distance from the base axis; default
+    /// [0.40, 0.65] m. Not negative.
+    pub table_distance_m: [f64; 2],
+    /// `wide` only: a work table's top height; default [0.60, 0.80] m. Positive.
+    pub table_top_m: [f64; 2],
+    /// `wide` only: each side of a work table, drawn separately; default [0.30, 0.60] m.
+    /// Positive.
+    pub table_size_m: [f64; 2],
+    /// `wide` only: inclusive range of the pillar count; default [0, 2]. At most
+    /// [`MAX_OBSTACLES`].
+    pub pillars: [usize; 2],
+    /// `wide` only: a pillar's square side; default [0.08, 0.14] m. Positive.
+    pub pillar_size_m: [f64; 2],
+    /// `wide` only: a pillar's top height; default [0.90, 1.20] m. Positive.
+    pub pillar_top_m: [f64; 2],
+    /// `wide` only: inclusive range of the low-wall count; default [0, 2]. At most
+    /// [`MAX_OBSTACLES`].
+    pub walls: [usize; 2],
+    /// `wide` only: a wall's thickness; default [0.04, 0.08] m. Positive.
+    pub wall_thickness_m: [f64; 2],
+    /// `wide` only: a wall's length; default [0.20, 0.50] m. Positive.
+    pub wall_length_m: [f64; 2],
+    /// `wide` only: how far a wall's top rises above the top of the table it stands beside;
+    /// default [0.03, 0.15] m. Not negative.
+    pub wall_rise_m: [f64; 2],
 }
+
+/// The most work tables the `wide` preset may build.
+pub const MAX_WORK_TABLES: usize = 8;
+
+/// The most pillars, and the most walls, the `wide` preset may build.
+pub const MAX_OBSTACLES: usize = 8;
 
 impl Default for RandomSpec {
     fn default() -> Self {
         Self {
+            preset: Preset::SeedCell,
             cubes: [1, 6],
             tables: Vec::new(),
             spacing_m: 0.12,
@@ -74,12 +134,54 @@ impl Default for RandomSpec {
             force_margin: 1.5,
             lift_accel_m_s2: 0.5,
             table_margin_m: 0.01,
+            reorder_probability: 0.0,
+            finger_m: [0.016, 0.020],
+            work_tables: [3, 5],
+            table_distance_m: [0.40, 0.65],
+            table_top_m: [0.60, 0.80],
+            table_size_m: [0.30, 0.60],
+            pillars: [0, 2],
+            pillar_size_m: [0.08, 0.14],
+            pillar_top_m: [0.90, 1.20],
+            walls: [0, 2],
+            wall_thickness_m: [0.04, 0.08],
+            wall_length_m: [0.20, 0.50],
+            wall_rise_m: [0.03, 0.15],
+        }
+    }
+}
+
+impl RandomSpec {
+    /// The `wide` preset's defaults: the generator builds the cell (see the module doc of
+    /// [`crate::random`]); 2 to 8 cubes of up to 2 kg, 2 to 8 tasks, spots 0.09 m apart
+    /// within [0.30, 0.70] m of the base, grips down to 1.1 times Coulomb's bound, and a
+    /// reorder chance of 0.3.
+    pub fn wide() -> Self {
+        Self {
+            preset: Preset::Wide,
+            cubes: [2, 8],
+            tasks: [2, 8],
+            spacing_m: 0.09,
+            radius_m: [0.30, 0.70],
+            mass_kg: [0.05, 2.0],
+            force_margin: 1.1,
+            reorder_probability: 0.3,
+            ..Self::default()
+        }
+    }
+
+    /// The defaults of `preset`.
+    pub fn of_preset(preset: Preset) -> Self {
+        match preset {
+            Preset::SeedCell => Self::default(),
+            Preset::Wide => Self::wide(),
         }
     }
 }
 
 /// The spec's keys, in declaration order (a unit test keeps it equal to the struct's).
-const KEYS: [&str; 14] = [
+const KEYS: [&str; 28] = [
+    "preset",
     "cubes",
     "tables",
     "spacing_m",
@@ -94,6 +196,19 @@ const KEYS: [&str; 14] = [
     "force_margin",
     "lift_accel_m_s2",
     "table_margin_m",
+    "reorder_probability",
+    "finger_m",
+    "work_tables",
+    "table_distance_m",
+    "table_top_m",
+    "table_size_m",
+    "pillars",
+    "pillar_size_m",
+    "pillar_top_m",
+    "walls",
+    "wall_thickness_m",
+    "wall_length_m",
+    "wall_rise_m",
 ];
 
 /// The path of a spec field in messages: `random.KEY`.
@@ -124,12 +239,17 @@ fn real_range(key: &str, range: [f64; 2], rule: Rule) -> Result<(), RandomError>
 
 /// A count range: ordered, at least 1, at most `max`.
 fn count_range(key: &str, range: [usize; 2], max: usize) -> Result<(), RandomError> {
+    counts_from(key, range, 1, max)
+}
+
+/// A count range: ordered, at least `min`, at most `max`.
+fn counts_from(key: &str, range: [usize; 2], min: usize, max: usize) -> Result<(), RandomError> {
     let out_of_range = |i: usize, value: usize, rule: String| RandomError::OutOfRange {
         path: keys::index(&path(key), i),
         message: format!("{rule}, got {value}"),
     };
-    if range[0] < 1 {
-        return Err(out_of_range(0, range[0], "must be at least 1".to_string()));
+    if range[0] < min {
+        return Err(out_of_range(0, range[0], format!("must be at least {min}")));
     }
     if range[1] > max {
         return Err(out_of_range(1, range[1], format!("must be at most {max}")));
@@ -158,6 +278,14 @@ impl RandomSpec {
     pub fn validate(&self) -> Result<(), RandomError> {
         use Rule::{AtLeast, NonNegative, Positive, PositiveAtMost, Within};
         count_range("cubes", self.cubes, MAX_CUBES)?;
+        if self.preset == Preset::Wide && !self.tables.is_empty() {
+            return Err(RandomError::InvalidValue {
+                path: path("tables"),
+                message: "applies to preset \"seed_cell\" only: preset \"wide\" builds its own \
+                          work tables"
+                    .to_string(),
+            });
+        }
         for (i, name) in self.tables.iter().enumerate() {
             if self.tables.iter().take(i).any(|n| n == name) {
                 return Err(RandomError::DuplicateTable {
@@ -201,11 +329,33 @@ impl RandomSpec {
         let a = self.lift_accel_m_s2;
         check(path("lift_accel_m_s2"), a, NonNegative)?;
         let margin = self.table_margin_m;
-        check(path("table_margin_m"), margin, NonNegative)
+        check(path("table_margin_m"), margin, NonNegative)?;
+        let p = self.reorder_probability;
+        check(path("reorder_probability"), p, Within(0.0, 1.0))?;
+        self.validate_cell()
+    }
+
+    /// The keys of the `wide` preset's cell (checked whatever the preset).
+    fn validate_cell(&self) -> Result<(), RandomError> {
+        use Rule::{NonNegative, Positive};
+        for (i, x) in self.finger_m.into_iter().enumerate() {
+            check(keys::index(&path("finger_m"), i), x, Positive)?;
+        }
+        count_range("work_tables", self.work_tables, MAX_WORK_TABLES)?;
+        real_range("table_distance_m", self.table_distance_m, NonNegative)?;
+        real_range("table_top_m", self.table_top_m, Positive)?;
+        real_range("table_size_m", self.table_size_m, Positive)?;
+        counts_from("pillars", self.pillars, 0, MAX_OBSTACLES)?;
+        real_range("pillar_size_m", self.pillar_size_m, Positive)?;
+        real_range("pillar_top_m", self.pillar_top_m, Positive)?;
+        counts_from("walls", self.walls, 0, MAX_OBSTACLES)?;
+        real_range("wall_thickness_m", self.wall_thickness_m, Positive)?;
+        real_range("wall_length_m", self.wall_length_m, Positive)?;
+        real_range("wall_rise_m", self.wall_rise_m, NonNegative)
     }
 
     /// Reads a spec from TOML text holding the keys of a `[random]` table (`cubes = [2, 4]`,
-    /// `spacing_m = 0.15`, ...; a missing key takes its default) and validates it.
+    /// `spacing_m = 0.15`, ...; a missing key takes its `preset`'s default) and validates it.
     ///
     /// Messages name the key as `random.KEY`: an unknown key with the nearest known one, a
     /// value of the wrong type with what was expected, then the first range problem.
@@ -240,12 +390,23 @@ impl RandomSpec {
                 });
             }
         }
-        let spec: RandomSpec =
-            root.try_into()
-                .map_err(|e: toml::de::Error| RandomError::InvalidValue {
-                    path: "random".to_string(),
-                    message: e.message().replace('\n', " "),
-                })?;
+        // The preset's defaults, then every key given.
+        let invalid = |e: toml::de::Error| RandomError::InvalidValue {
+            path: "random".to_string(),
+            message: e.message().replace('\n', " "),
+        };
+        let preset = match root.get("preset") {
+            Some(value) => value.clone().try_into::<Preset>().map_err(invalid)?,
+            None => Preset::default(),
+        };
+        let mut merged = toml::Table::try_from(Self::of_preset(preset)).map_err(|e| {
+            RandomError::InvalidValue {
+                path: "random".to_string(),
+                message: e.to_string(),
+            }
+        })?;
+        merged.extend(root);
+        let spec: RandomSpec = merged.try_into().map_err(invalid)?;
         spec.validate()?;
         Ok(spec)
     }

@@ -6,6 +6,7 @@
 mod pinned;
 mod rules;
 mod spec_errors;
+mod wide;
 
 use std::collections::BTreeSet;
 use std::f64::consts::FRAC_PI_4;
@@ -250,6 +251,7 @@ table_margin_m = 0.02
         force_margin: 2.0,
         lift_accel_m_s2: 1.0,
         table_margin_m: 0.02,
+        ..RandomSpec::default()
     };
     assert_eq!(spec, expected);
     check_rules(&base(), &spec, &draw(&base(), &spec, 5)).unwrap_or_else(|e| panic!("{e}"));

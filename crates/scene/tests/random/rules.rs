@@ -5,8 +5,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::FRAC_1_SQRT_2;
 
-use scene::random::RandomSpec;
-use scene::{MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Task};
+use scene::random::{
+    OBSTACLE_GAP_M, PILLAR_DISTANCE_M, Preset, RandomSpec, TABLE_GAP_M, WALL_GAP_MAX_M,
+};
+use scene::{MAX_GRIP_FORCE_N, MAX_TIMEOUT_S, Mission, Place, Scene, Table, Task};
 
 /// Rounding slack when re-checking the geometry here with the platform's trigonometry.
 const GEOMETRY_TOLERANCE_M: f64 = 1e-9;
@@ -35,6 +37,26 @@ pub struct Seen {
     pub edges: Vec<f64>,
     pub masses: Vec<f64>,
     pub force_n: f64,
+    /// `wide`: the cell built.
+    pub work_tables: usize,
+    pub pillars: usize,
+    pub walls: usize,
+    /// Tasks the given order could not do when their turn came: the target spot held a
+    /// cube a later task moves, or the cube carried one.
+    pub reorder_occupied: usize,
+    pub reorder_covered: usize,
+    /// Pairs of start spots closer than the `seed_cell` spacing (0.12 m).
+    pub crowded_starts: usize,
+}
+
+/// Why a task cannot be done when its turn comes.
+enum Blocked {
+    /// The cube carries this cube.
+    Covered(String),
+    /// The target spot is too close to this cube's pile.
+    Occupied(String),
+    /// Anything else: a broken rule.
+    Broken(String),
 }
 
 /// Where a cube rests during the replay.
@@ -50,11 +72,18 @@ pub fn check_rules(base: &Scene, spec: &RandomSpec, scene: &Scene) -> Result<See
         base,
         spec,
         scene,
-        work: base
-            .tables
-            .iter()
-            .filter(|(name, _)| name.as_str() != "center")
-            .collect(),
+        work: match spec.preset {
+            Preset::SeedCell => base
+                .tables
+                .iter()
+                .filter(|(name, _)| name.as_str() != "center")
+                .collect(),
+            Preset::Wide => scene
+                .tables
+                .iter()
+                .filter(|(name, _)| name.starts_with("work"))
+                .collect(),
+        },
         axis: [base.robot.base_position_m[0], base.robot.base_position_m[1]],
     };
     let mut seen = Seen {
@@ -62,7 +91,7 @@ pub fn check_rules(base: &Scene, spec: &RandomSpec, scene: &Scene) -> Result<See
         force_n: scene.gripper.force_n,
         ..Seen::default()
     };
-    rules.cell()?;
+    rules.cell(&mut seen)?;
     let mut rest = rules.start_layout(&mut seen)?;
     let (mission, heaviest_moved) = rules.replay(&mut rest, &mut seen)?;
     rules.grip_and_budgets(mission, heaviest_moved)?;
@@ -103,11 +132,18 @@ impl Rules<'_> {
             && r <= self.spec.radius_m[1] + GEOMETRY_TOLERANCE_M
     }
 
-    /// The cell is the base's; the cubes are `c1`.. with distinct colours.
-    fn cell(&self) -> Result<(), String> {
+    /// The cell is the base's (`wide`: its robot table, and a cell by the wide rules); the
+    /// cubes are `c1`.. with distinct colours.
+    fn cell(&self, seen: &mut Seen) -> Result<(), String> {
         let (base, scene) = (self.base, self.scene);
-        if scene.tables != base.tables || scene.robot != base.robot || scene.physics != base.physics
-        {
+        let same_tables = match self.spec.preset {
+            Preset::SeedCell => scene.tables == base.tables,
+            Preset::Wide => {
+                self.wide_cell(seen)?;
+                scene.tables.get("center") == base.tables.get("center")
+            }
+        };
+        if !same_tables || scene.robot != base.robot || scene.physics != base.physics {
             return Err("the cell changed".into());
         }
         let expected: Vec<String> = (1..=scene.cubes.len()).map(|i| format!("c{i}")).collect();
@@ -161,10 +197,14 @@ impl Rules<'_> {
             if !self.in_band(xy) {
                 return Err(format!("{name} at {xy:?} is outside the radius band"));
             }
+            self.clear_of_obstacles(xy, edge * FRAC_1_SQRT_2)?;
             for (other, o) in &rest {
                 let Rest::Table { xy: oxy } = o else { continue };
                 if distance(xy, *oxy) < spec.spacing_m - GEOMETRY_TOLERANCE_M {
                     return Err(format!("{name} is too close to {other}"));
+                }
+                if distance(xy, *oxy) < 0.12 {
+                    seen.crowded_starts += 1;
                 }
             }
             seen.start_tables.insert((*table_name).clone());
@@ -176,8 +216,11 @@ impl Rules<'_> {
         Ok(rest)
     }
 
-    /// The one mission, replayed: every task moves a clear cube to a valid place. The
-    /// mission and the heaviest cube moved, kg.
+    /// The one mission, replayed: every task moves a clear cube to a valid place, in the
+    /// given order except where a task's turn comes while its cube carries another or its
+    /// target holds one, and a later task moves that one (then the first such later task
+    /// that can be done goes first; without `reorder_probability` never). The mission and
+    /// the heaviest cube moved, kg.
     fn replay(
         &self,
         rest: &mut BTreeMap<String, Rest>,
@@ -195,33 +238,88 @@ impl Rules<'_> {
             return Err(format!("{} tasks", seen.task_count));
         }
         let mut heaviest_moved: f64 = 0.0;
-        for (t, task) in mission.tasks.iter().enumerate() {
+        let mut remaining: Vec<(usize, &Task)> = mission.tasks.iter().enumerate().collect();
+        while let Some(&(t, first)) = remaining.first() {
+            let chosen = match self.task(t, first, rest, &mut Seen::default()) {
+                Ok(_) => 0,
+                Err(Blocked::Broken(e)) => return Err(e),
+                Err(Blocked::Covered(by) | Blocked::Occupied(by))
+                    if self.spec.reorder_probability == 0.0 =>
+                {
+                    return Err(format!("task {t} is blocked by {by} with no reordering"));
+                }
+                Err(blocked) => {
+                    let (Blocked::Covered(by) | Blocked::Occupied(by) | Blocked::Broken(by)) =
+                        &blocked;
+                    // A later task must move the blocking cube, and some later task be
+                    // possible now.
+                    if !remaining.iter().skip(1).any(|(_, task)| &task.cube == by) {
+                        return Err(format!(
+                            "task {t} is blocked by {by}, which no later task moves"
+                        ));
+                    }
+                    let later = remaining.iter().enumerate().skip(1).find(|(_, (u, task))| {
+                        self.task(*u, task, rest, &mut Seen::default()).is_ok()
+                    });
+                    let Some((pos, _)) = later else {
+                        return Err(format!("task {t} is blocked by {by} and no order works"));
+                    };
+                    match blocked {
+                        Blocked::Covered(_) => seen.reorder_covered += 1,
+                        _ => seen.reorder_occupied += 1,
+                    }
+                    pos
+                }
+            };
+            let (t, task) = remaining.remove(chosen);
             let cube = scene
                 .cubes
                 .get(&task.cube)
                 .ok_or(format!("task {t}: unknown cube"))?;
             heaviest_moved = heaviest_moved.max(cube.mass_kg);
-            if !is_clear(rest, &task.cube) {
-                return Err(format!(
-                    "task {t} moves {} from under another cube",
-                    task.cube
-                ));
-            }
-            if task.release_height_m != 0.0 || task.offset_m != [0.0, 0.0] {
-                return Err(format!("task {t} has a release height or offset"));
-            }
-            let new_rest = match &task.place {
-                Place::Table { table, at_m } => {
-                    self.table_place(t, task, cube.size_m, table, *at_m, rest, seen)?
-                }
-                Place::OnCube { on } => self.cube_place(t, task, on, rest, seen)?,
-            };
+            let new_rest = self.task(t, task, rest, seen).map_err(|b| match b {
+                Blocked::Covered(s) | Blocked::Occupied(s) | Blocked::Broken(s) => s,
+            })?;
             rest.insert(task.cube.clone(), new_rest);
             for name in scene.cubes.keys() {
                 seen.tallest = seen.tallest.max(height(rest, name));
             }
         }
         Ok((mission, heaviest_moved))
+    }
+
+    /// Whether task `t` can be done now, and where its cube then rests.
+    fn task(
+        &self,
+        t: usize,
+        task: &Task,
+        rest: &BTreeMap<String, Rest>,
+        seen: &mut Seen,
+    ) -> Result<Rest, Blocked> {
+        let cube = self
+            .scene
+            .cubes
+            .get(&task.cube)
+            .ok_or(Blocked::Broken(format!("task {t}: unknown cube")))?;
+        if let Some((on_it, _)) = rest
+            .iter()
+            .find(|(_, r)| **r == Rest::On(task.cube.clone()))
+        {
+            return Err(Blocked::Covered(on_it.clone()));
+        }
+        if task.release_height_m != 0.0 || task.offset_m != [0.0, 0.0] {
+            return Err(Blocked::Broken(format!(
+                "task {t} has a release height or offset"
+            )));
+        }
+        match &task.place {
+            Place::Table { table, at_m } => {
+                self.table_place(t, task, cube.size_m, table, *at_m, rest, seen)
+            }
+            Place::OnCube { on } => self
+                .cube_place(t, task, on, rest, seen)
+                .map_err(Blocked::Broken),
+        }
     }
 
     /// Task `t` puts its cube (edge `size_m`) on work table `table` at `at_m`: on the table
@@ -236,22 +334,27 @@ impl Rules<'_> {
         at_m: [f64; 2],
         rest: &BTreeMap<String, Rest>,
         seen: &mut Seen,
-    ) -> Result<Rest, String> {
+    ) -> Result<Rest, Blocked> {
         let spec = self.spec;
-        let t_ = self
-            .work
-            .get(table)
-            .ok_or(format!("task {t}: {table} is not a work table"))?;
+        let t_ = self.work.get(table).ok_or(Blocked::Broken(format!(
+            "task {t}: {table} is not a work table"
+        )))?;
         let reach = size_m * FRAC_1_SQRT_2;
         if (0..2).any(|i| {
             at_m[i].abs() + reach > t_.size_m[i] / 2.0 - spec.table_margin_m + GEOMETRY_TOLERANCE_M
         }) {
-            return Err(format!("task {t}: {at_m:?} is off {table} with the margin"));
+            return Err(Blocked::Broken(format!(
+                "task {t}: {at_m:?} is off {table} with the margin"
+            )));
         }
         let xy = [t_.center_m[0] + at_m[0], t_.center_m[1] + at_m[1]];
         if !self.in_band(xy) {
-            return Err(format!("task {t}: {xy:?} is outside the radius band"));
+            return Err(Blocked::Broken(format!(
+                "task {t}: {xy:?} is outside the radius band"
+            )));
         }
+        self.clear_of_obstacles(xy, reach)
+            .map_err(Blocked::Broken)?;
         for (other, r) in rest {
             let Rest::Table { xy: oxy } = r else { continue };
             // The picked cube's own spot is free: it is clear, so alone there.
@@ -259,7 +362,13 @@ impl Rules<'_> {
                 continue;
             }
             if distance(xy, *oxy) < spec.spacing_m - GEOMETRY_TOLERANCE_M {
-                return Err(format!("task {t}: too close to {other}'s pile"));
+                // The cube on top of that pile is the one a later task must move.
+                let mut top = other.clone();
+                while let Some((above, _)) = rest.iter().find(|(_, r)| **r == Rest::On(top.clone()))
+                {
+                    top = above.clone();
+                }
+                return Err(Blocked::Occupied(top));
             }
         }
         if let Some(Rest::Table { xy: old }) = rest.get(&task.cube) {
@@ -306,6 +415,12 @@ impl Rules<'_> {
         let g = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
         let needed = spec.force_margin * heaviest_moved * (g + spec.lift_accel_m_s2)
             / (2.0 * base.gripper.pad_friction);
+        if spec.force_margin < 1.1 || (spec.preset == Preset::Wide && spec.mass_kg[1] > 2.0) {
+            return Err(format!(
+                "margin {} or masses {:?}",
+                spec.force_margin, spec.mass_kg
+            ));
+        }
         let force = scene.gripper.force_n;
         if force < needed - FORCE_TOLERANCE_N
             || force < spec.force_n[0]
@@ -327,6 +442,119 @@ impl Rules<'_> {
                 "mission timeout {}",
                 scene.limits.mission_timeout_s
             ));
+        }
+        Ok(())
+    }
+
+    /// A cube's footprint (the disc of `radius` about `xy`) stands clear of every pillar
+    /// and wall.
+    fn clear_of_obstacles(&self, xy: [f64; 2], radius: f64) -> Result<(), String> {
+        for (name, o) in self.obstacles() {
+            let dx = ((xy[0] - o.center_m[0]).abs() - o.size_m[0] / 2.0).max(0.0);
+            let dy = ((xy[1] - o.center_m[1]).abs() - o.size_m[1] / 2.0).max(0.0);
+            if dx.hypot(dy) < radius {
+                return Err(format!("a spot at {xy:?} reaches into {name}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The pillars and walls.
+    fn obstacles(&self) -> impl Iterator<Item = (&String, &Table)> {
+        self.scene
+            .tables
+            .iter()
+            .filter(|(name, _)| name.starts_with("pillar") || name.starts_with("wall"))
+    }
+
+    /// The `wide` cell: the robot's table, then work tables, pillars and walls by the rules.
+    fn wide_cell(&self, seen: &mut Seen) -> Result<(), String> {
+        let spec = self.spec;
+        let within = |x: f64, [lo, hi]: [f64; 2]| x >= lo - 1e-12 && x <= hi + 1e-12;
+        let named = |prefix: &str| -> Vec<(&String, &Table)> {
+            let mut v: Vec<(&String, &Table)> = self
+                .scene
+                .tables
+                .iter()
+                .filter(|(n, _)| n.starts_with(prefix))
+                .collect();
+            v.sort_by_key(|(n, _)| n[prefix.len()..].parse::<usize>().unwrap_or(0));
+            v
+        };
+        let (work, pillars, walls) = (named("work"), named("pillar"), named("wall"));
+        if 1 + work.len() + pillars.len() + walls.len() != self.scene.tables.len() {
+            return Err(format!("tables {:?}", self.scene.tables.keys()));
+        }
+        seen.work_tables = work.len();
+        seen.pillars = pillars.len();
+        seen.walls = walls.len();
+        let count_in = |n: usize, [lo, hi]: [usize; 2]| (lo..=hi).contains(&n);
+        if !count_in(work.len(), spec.work_tables)
+            || !count_in(pillars.len(), spec.pillars)
+            || !count_in(walls.len(), spec.walls)
+        {
+            return Err(format!(
+                "{} tables, {} pillars, {} walls",
+                work.len(),
+                pillars.len(),
+                walls.len()
+            ));
+        }
+        let robot = self.base.tables.get("center").ok_or("no robot table")?;
+        let gap = |a: &Table, b: &Table| {
+            (0..2)
+                .map(|i| (a.center_m[i] - b.center_m[i]).abs() - (a.size_m[i] + b.size_m[i]) / 2.0)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        for (i, (name, t)) in work.iter().enumerate() {
+            let r = distance(t.center_m, self.axis);
+            if !within(r, spec.table_distance_m)
+                || !within(t.top_z_m, spec.table_top_m)
+                || !t.size_m.iter().all(|s| within(*s, spec.table_size_m))
+            {
+                return Err(format!("{name}: {t:?} at {r} m"));
+            }
+            let too_near = std::iter::once(robot)
+                .chain(work.iter().take(i).map(|(_, w)| *w))
+                .any(|o| gap(t, o) < TABLE_GAP_M - 1e-12);
+            if too_near {
+                return Err(format!("{name} is within {TABLE_GAP_M} m of another table"));
+            }
+        }
+        for (name, p) in &pillars {
+            let r = distance(p.center_m, self.axis);
+            if p.size_m[0] != p.size_m[1]
+                || !within(p.size_m[0], spec.pillar_size_m)
+                || !within(p.top_z_m, spec.pillar_top_m)
+                || !within(r, PILLAR_DISTANCE_M)
+            {
+                return Err(format!("{name}: {p:?} at {r} m"));
+            }
+        }
+        for (name, w) in &walls {
+            let (thick, long) = (w.size_m[0].min(w.size_m[1]), w.size_m[0].max(w.size_m[1]));
+            // It stands beside some work table: near its edge, rising above its top.
+            let beside = work.iter().any(|(_, t)| {
+                gap(w, t) <= WALL_GAP_MAX_M + 1e-12
+                    && within(w.top_z_m - t.top_z_m, spec.wall_rise_m)
+            });
+            if !within(thick, spec.wall_thickness_m) || !within(long, spec.wall_length_m) || !beside
+            {
+                return Err(format!(
+                    "{name}: {w:?} is beside no work table by the rules"
+                ));
+            }
+        }
+        for (name, o) in pillars.iter().chain(&walls) {
+            let near = self
+                .scene
+                .tables
+                .iter()
+                .filter(|(n, _)| n != name)
+                .find(|(_, t)| gap(o, t) < OBSTACLE_GAP_M - 1e-12);
+            if let Some((other, _)) = near {
+                return Err(format!("{name} is within {OBSTACLE_GAP_M} m of {other}"));
+            }
         }
         Ok(())
     }

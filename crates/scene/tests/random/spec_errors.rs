@@ -323,7 +323,40 @@ fn spec_text_errors_name_the_key() {
         ),
         (
             "colour = 1",
-            "random.colour: unknown key (expected one of: cubes, tables,",
+            "random.colour: unknown key (expected one of: preset, cubes, tables,",
+        ),
+        (
+            "preset = \"narrow\"",
+            "random.preset: unknown variant `narrow`, expected `seed_cell` or `wide`",
+        ),
+        ("preset = 1", "random.preset: invalid type"),
+        (
+            "preset = \"wide\"\ntables = [\"left\"]",
+            "random.tables: applies to preset \"seed_cell\" only",
+        ),
+        (
+            "preset = \"wide\"\npillars = [3, 1]",
+            "random.pillars: [3, 1] is not an increasing range",
+        ),
+        (
+            "preset = \"wide\"\nreorder_probability = 2",
+            "random.reorder_probability: must be between",
+        ),
+        (
+            "work_tables = [0, 2]",
+            "random.work_tables[0]: must be at least 1, got 0",
+        ),
+        (
+            "walls = [0, 9]",
+            "random.walls[1]: must be at most 8, got 9",
+        ),
+        (
+            "finger_m = [0.016, 0]",
+            "random.finger_m[1]: must be positive",
+        ),
+        (
+            "wall_rise_m = [-0.1, 0.1]",
+            "random.wall_rise_m[0]: must not be negative",
         ),
         (
             "cubes = 3",
