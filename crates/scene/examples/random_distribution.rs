@@ -1,7 +1,9 @@
 //! Measures the random-scene distribution: `cargo run -p scene --example random_distribution
-//! [SEEDS] [SCENE]` draws seeds 0..SEEDS (default 2000) of the default spec in the cell of
-//! SCENE (default `scenes/default.toml`) and prints how often each cube count, tallest stack
-//! and task count occurs, and the share of tasks that stack.
+//! [SEEDS] [SCENE] [PRESET]` draws seeds 0..SEEDS (default 2000) of PRESET (`seed_cell`, the
+//! default, or `wide`) in the cell of SCENE (default `scenes/default.toml`) and prints how
+//! often each cube count, tallest stack and task count occurs, the share of tasks that
+//! stack, and (`wide`) how often each table count, pillars, walls and a task given before
+//! the one it waits for occur, and the generation time per scene.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -17,7 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PathBuf::from,
     );
     let base = Scene::load(&path, &[])?;
-    let spec = RandomSpec::default();
+    let preset = args.next().unwrap_or_else(|| "seed_cell".to_string());
+    let spec = RandomSpec::from_toml_str(&format!("preset = {preset:?}"))?;
+    let mut cell: BTreeMap<&str, u64> = BTreeMap::new();
+    let mut work: BTreeMap<usize, u64> = BTreeMap::new();
+    let started = std::time::Instant::now();
 
     let mut cubes: BTreeMap<usize, u64> = BTreeMap::new();
     let mut tallest: BTreeMap<usize, u64> = BTreeMap::new();
@@ -25,6 +31,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut on_cube, mut all_tasks, mut raised) = (0u64, 0u64, 0u64);
     for seed in 0..seeds {
         let scene = generate(&base, &spec, seed)?;
+        let named = |p: &str| scene.tables.keys().filter(|k| k.starts_with(p)).count();
+        *work.entry(named("work")).or_default() += 1;
+        *cell.entry("with a pillar").or_default() += u64::from(named("pillar") > 0);
+        *cell.entry("with a wall").or_default() += u64::from(named("wall") > 0);
+        *cell.entry("with a task given too early").or_default() +=
+            u64::from(given_too_early(&scene));
         *cubes.entry(scene.cubes.len()).or_default() += 1;
         let mission = scene.missions.first().ok_or("no mission")?;
         *tasks.entry(mission.tasks.len()).or_default() += 1;
@@ -66,6 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         raised += u64::from((scene.gripper.force_n - needed).abs() < 1e-9);
     }
 
+    let per_scene_ms = started.elapsed().as_secs_f64() * 1e3 / seeds.max(1) as f64;
     let share = |n: u64, of: u64| 100.0 * n as f64 / of.max(1) as f64;
     let row = |name: &str, counts: &BTreeMap<usize, u64>| {
         let cells: Vec<String> = counts
@@ -74,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         println!("| {name} | {} |", cells.join(", "));
     };
-    println!("{seeds} seeds of the default spec on {}\n", path.display());
+    println!("{seeds} seeds of preset {preset} on {}\n", path.display());
     println!("| quantity | share of scenes |");
     println!("|---|---|");
     row("cubes", &cubes);
@@ -88,5 +101,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "| grip raised to the margin | {:.1} % of scenes |",
         share(raised, seeds)
     );
+    row("work tables", &work);
+    for (what, n) in &cell {
+        println!("| {what} | {:.1} % of scenes |", share(*n, seeds));
+    }
+    println!("| generation (with the replay here) | {per_scene_ms:.3} ms per scene |");
     Ok(())
+}
+
+/// Whether, in the given order, some task's cube carries another or its table target is
+/// within `0.085 m` (a 6 cm cube's diagonal) of a cube still there.
+fn given_too_early(scene: &Scene) -> bool {
+    let mut at: BTreeMap<&str, ([f64; 2], Option<&str>)> = scene
+        .cubes
+        .iter()
+        .map(|(n, c)| (n.as_str(), ([c.position_m[0], c.position_m[1]], None)))
+        .collect();
+    for task in scene.missions.iter().flat_map(|m| &m.tasks) {
+        if at.values().any(|(_, on)| *on == Some(task.cube.as_str())) {
+            return true;
+        }
+        let (xy, on) = match &task.place {
+            Place::Table { table, at_m } => {
+                let c = scene.tables.get(table).map_or([0.0; 2], |t| t.center_m);
+                ([c[0] + at_m[0], c[1] + at_m[1]], None)
+            }
+            Place::OnCube { on } => (
+                at.get(on.as_str()).map_or([0.0; 2], |a| a.0),
+                Some(on.as_str()),
+            ),
+        };
+        let blocked = on.is_none()
+            && at.iter().any(|(n, (p, _))| {
+                *n != task.cube.as_str() && (p[0] - xy[0]).hypot(p[1] - xy[1]) < 0.085
+            });
+        if blocked {
+            return true;
+        }
+        at.insert(task.cube.as_str(), (xy, on));
+    }
+    false
 }

@@ -29,6 +29,52 @@
 //! # }
 //! ```
 //!
+//! # Presets
+//!
+//! [`RandomSpec::preset`] picks the defaults that the other keys override. `seed_cell`
+//! ([`RandomSpec::default`]) is the distribution below in the base scene's own tables,
+//! exactly as before presets existed: its stream is pinned (`tests/random/pinned.rs`).
+//! `wide` ([`RandomSpec::wide`]) builds the cell first, from the same stream, at each
+//! whole-scene draw:
+//!
+//! - **Work tables** (`work1`, ...): `work_tables` of them (default 3 to 5), each side
+//!   uniform in `table_size_m` (0.30 to 0.60 m), top in `table_top_m` (0.60 to 0.80 m),
+//!   centre at a uniform bearing and a distance uniform in `table_distance_m` (0.40 to
+//!   0.65 m) from the base axis, [`TABLE_GAP_M`] from the robot's table and from each other
+//!   (re-drawn up to [`MAX_SPOT_TRIES`] times). The robot's table stays; the base's other
+//!   tables go (`tables` is for `seed_cell` only).
+//! - **Pillars** (`pillar1`, ...): `pillars` (0 to 2), square of side `pillar_size_m` (0.08 to
+//!   0.14 m), top `pillar_top_m` (0.90 to 1.20 m), centred at a uniform bearing within
+//!   [`PILLAR_DISTANCE_M`] of the base axis: among and beside the work tables.
+//! - **Low walls** (`wall1`, ...): `walls` (0 to 2), along a side of a work table drawn
+//!   uniformly, 0.035 m to [`WALL_GAP_MAX_M`] beyond its edge, `wall_thickness_m` (0.04 to
+//!   0.08 m) by `wall_length_m` (0.20 to 0.50 m), top `wall_rise_m` (0.03 to 0.15 m) above
+//!   that table's: a fence the fingers and the carried cube must clear.
+//! - Obstacles are tables (boxes from the floor), [`OBSTACLE_GAP_M`] from every table and
+//!   each other, so they overlap nothing, and they are never work tables: no cube starts or
+//!   is placed on one.
+//!
+//! Then the cubes and tasks as below, with these defaults: 2 to 8 cubes and 2 to 8 tasks;
+//! masses up to 2 kg (the RG2's force-fit payload; 12.9 N of Coulomb grip at the default pad
+//! friction); `force_margin` 1.1 (a grip that falls below it is raised to exactly 1.1 times
+//! the bound: about a quarter of the scenes whose heaviest moved cube is 2 kg); spots within
+//! 0.30 to 0.70 m of the base axis and `spacing_m` 0.09 m (a 6 cm cube's diagonal and 5 mm),
+//! with the finger rule (`fingers.rs`): a pile's fingers must fit on at least one face pair
+//! (a start cube: one of its own two; a placed cube, whose yaw the grasp decides: at every
+//! yaw one of two perpendicular pairs), the fingers (`finger_m`, the RG2 model's 16 mm by
+//! 20 mm, at `gripper.open_width_m`, grown by [`FINGER_GAP_M`]) clear of every other pile's
+//! circumscribed circle and of every other table, pillar and wall. A spot is accepted only if
+//! every pile keeps that rule with it. `reorder_probability` 0.3: after each task, with that
+//! chance, the next task depends on it and the two are given swapped, so that the given order
+//! fails and doing them in the drawn order works:
+//! - if the task took its cube off another, the next moves that one (given first, its cube
+//!   still carries the other);
+//! - if it took its cube off a table spot, the next puts another clear cube exactly there
+//!   (given first, the spot still holds the first cube).
+//!
+//! Measured over seeds 0..2000 (`cargo run --release -p scene --example random_distribution
+//! 2000 scenes/default.toml wide`): see the note in `docs/scene.md`.
+//!
 //! # The distribution
 //!
 //! Broad on purpose: these scenes are run against the project by people who did not write
@@ -110,7 +156,8 @@
 //!
 //! - [`Scene::validate`] passes (checked; a failure is [`RandomError::Generated`], a bug).
 //! - Every start cube and every table place obeys the margin, radius and spacing rules
-//!   above at the moment of its task, and no stack grows beyond `stack_max`.
+//!   above at the moment of its task (in the drawn order: the given one with each reorder
+//!   pair swapped back), and no stack grows beyond `stack_max`; `wide`: and the finger rule.
 //! - `gripper.open_width_m` exceeds every edge by at least [`FINGER_CLEARANCE_M`] (else
 //!   [`RandomError::GripperTooNarrow`]), and the grip is at least `force_margin` times the
 //!   bound above and at most [`MAX_GRIP_FORCE_N`] (masses are re-drawn up to

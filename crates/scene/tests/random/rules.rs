@@ -47,6 +47,8 @@ pub struct Seen {
     pub reorder_covered: usize,
     /// Pairs of start spots closer than the `seed_cell` spacing (0.12 m).
     pub crowded_starts: usize,
+    /// Picks whose finger room was re-checked (`wide`: cubes still at their start).
+    pub first_picks: usize,
 }
 
 /// Why a task cannot be done when its turn comes.
@@ -276,6 +278,17 @@ impl Rules<'_> {
                 .cubes
                 .get(&task.cube)
                 .ok_or(format!("task {t}: unknown cube"))?;
+            let unmoved = matches!(rest.get(&task.cube), Some(Rest::Table { xy })
+                if *xy == [cube.position_m[0], cube.position_m[1]]);
+            if self.spec.preset == Preset::Wide && unmoved {
+                if !self.a_face_pair_is_free(&task.cube, rest) {
+                    return Err(format!(
+                        "task {t}: no face pair of {} is free for the fingers",
+                        task.cube
+                    ));
+                }
+                seen.first_picks += 1;
+            }
             heaviest_moved = heaviest_moved.max(cube.mass_kg);
             let new_rest = self.task(t, task, rest, seen).map_err(|b| match b {
                 Blocked::Covered(s) | Blocked::Occupied(s) | Blocked::Broken(s) => s,
@@ -558,4 +571,85 @@ impl Rules<'_> {
         }
         Ok(())
     }
+
+    /// Whether the fingers, open at `gripper.open_width_m`, fit on one of the two face pairs
+    /// of start cube `name` (its own yaw), clear by 5 mm of every other pile's circumscribed
+    /// circle and every table but its own.
+    fn a_face_pair_is_free(&self, name: &str, rest: &BTreeMap<String, Rest>) -> bool {
+        let scene = self.scene;
+        let Some(cube) = scene.cubes.get(name) else {
+            return false;
+        };
+        let p = [cube.position_m[0], cube.position_m[1]];
+        let [thick, width] = self.spec.finger_m;
+        let (gap, offset) = (0.005, scene.gripper.open_width_m / 2.0 + thick / 2.0);
+        let half = [thick / 2.0 + gap, width / 2.0 + gap];
+        // Every other pile: its spot and its largest cube's circumscribed radius.
+        let piles: Vec<([f64; 2], f64)> = rest
+            .iter()
+            .filter(|(n, _)| n.as_str() != name)
+            .filter_map(|(n, r)| match r {
+                Rest::Table { xy } => {
+                    let radius = scene
+                        .cubes
+                        .iter()
+                        .filter(|(m, _)| bottom(rest, m) == *n)
+                        .map(|(_, c)| c.size_m * FRAC_1_SQRT_2)
+                        .fold(0.0, f64::max);
+                    Some((*xy, radius))
+                }
+                Rest::On(_) => None,
+            })
+            .collect();
+        let own = self
+            .work
+            .iter()
+            .find(|(_, t)| (0..2).all(|i| (p[i] - t.center_m[i]).abs() <= t.size_m[i] / 2.0));
+        let others: Vec<&Table> = scene
+            .tables
+            .iter()
+            .filter(|(n, _)| own.is_none_or(|(o, _)| o != n))
+            .map(|(_, t)| t)
+            .collect();
+        [0.0, std::f64::consts::FRAC_PI_2].iter().any(|turn| {
+            let (s, c) = (cube.yaw_rad + turn).sin_cos();
+            let (u, v) = ([c, s], [-s, c]);
+            [-1.0, 1.0].iter().all(|side| {
+                let f = [p[0] + side * offset * u[0], p[1] + side * offset * u[1]];
+                // Sampled: the finger's grown rectangle on a 1 mm grid.
+                let hits = |inside: &dyn Fn([f64; 2]) -> bool| {
+                    let n = |h: f64| (h / 0.001).ceil() as i32;
+                    (-n(half[0])..=n(half[0])).any(|i| {
+                        (-n(half[1])..=n(half[1])).any(|j| {
+                            let (a, b) = (
+                                (f64::from(i) * 0.001).clamp(-half[0], half[0]),
+                                (f64::from(j) * 0.001).clamp(-half[1], half[1]),
+                            );
+                            inside([f[0] + a * u[0] + b * v[0], f[1] + a * u[1] + b * v[1]])
+                        })
+                    })
+                };
+                !hits(&|q| {
+                    piles
+                        .iter()
+                        .any(|(xy, r)| distance(q, *xy) < *r - GEOMETRY_TOLERANCE_M)
+                        || others.iter().any(|t| {
+                            (0..2).all(|i| {
+                                (q[i] - t.center_m[i]).abs()
+                                    < t.size_m[i] / 2.0 - GEOMETRY_TOLERANCE_M
+                            })
+                        })
+                })
+            })
+        })
+    }
+}
+
+/// The bottom cube of `name`'s pile.
+fn bottom(rest: &BTreeMap<String, Rest>, name: &str) -> String {
+    let mut at = name.to_string();
+    while let Some(Rest::On(below)) = rest.get(&at) {
+        at = below.clone();
+    }
+    at
 }

@@ -52,6 +52,11 @@ fn wide_seeds_obey_every_rule_and_cover_the_preset() {
     );
     let masses: Vec<f64> = seen.iter().flat_map(|s| s.masses.clone()).collect();
     let heaviest = masses.iter().copied().fold(0.0, f64::max);
+    let rechecked: usize = seen.iter().map(|s| s.first_picks).sum();
+    assert!(
+        rechecked > SEEDS as usize,
+        "{rechecked} first picks re-checked"
+    );
     assert!(heaviest > 1.9 && heaviest <= 2.0, "heaviest {heaviest}");
 }
 
@@ -160,6 +165,13 @@ fn the_wide_checks_go_red_on_a_broken_scene() {
         })
         .is_some()
     );
+    // Fingers far thicker than the scene was drawn for meet a neighbour or a wall.
+    let fat = RandomSpec {
+        finger_m: [0.2, 0.2],
+        ..RandomSpec::wide()
+    };
+    let red = check_rules(&base, &fat, &scene).err().unwrap_or_default();
+    assert!(red.contains("no face pair"), "{red}");
     // The mission in the reordered (working) order needs no reordering, and with a spec
     // that promises none the given order is refused.
     let strict = RandomSpec {
