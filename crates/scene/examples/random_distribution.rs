@@ -28,15 +28,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut cubes: BTreeMap<usize, u64> = BTreeMap::new();
     let mut tallest: BTreeMap<usize, u64> = BTreeMap::new();
     let mut tasks: BTreeMap<usize, u64> = BTreeMap::new();
-    let (mut on_cube, mut all_tasks, mut raised) = (0u64, 0u64, 0u64);
+    let (mut on_cube, mut all_tasks, mut raised, mut early_tasks) = (0u64, 0u64, 0u64, 0u64);
     for seed in 0..seeds {
         let scene = generate(&base, &spec, seed)?;
         let named = |p: &str| scene.tables.keys().filter(|k| k.starts_with(p)).count();
         *work.entry(named("work")).or_default() += 1;
         *cell.entry("with a pillar").or_default() += u64::from(named("pillar") > 0);
         *cell.entry("with a wall").or_default() += u64::from(named("wall") > 0);
-        *cell.entry("with a task given too early").or_default() +=
-            u64::from(given_too_early(&scene));
         *cubes.entry(scene.cubes.len()).or_default() += 1;
         let mission = scene.missions.first().ok_or("no mission")?;
         *tasks.entry(mission.tasks.len()).or_default() += 1;
@@ -49,7 +47,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .count()
         }
         let mut top = 1;
-        for task in &mission.tasks {
+        let (order, early) = working_order(&scene);
+        *cell.entry("with a task given too early").or_default() += u64::from(early > 0);
+        early_tasks += early as u64;
+        for task in order {
             let support = match &task.place {
                 Place::OnCube { on } => Some(on.as_str()),
                 Place::Table { .. } => None,
@@ -105,40 +106,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (what, n) in &cell {
         println!("| {what} | {:.1} % of scenes |", share(*n, seeds));
     }
+    println!(
+        "| tasks given too early | {:.1} % of {all_tasks} tasks |",
+        share(early_tasks, all_tasks)
+    );
     println!("| generation (with the replay here) | {per_scene_ms:.3} ms per scene |");
     Ok(())
 }
 
-/// Whether, in the given order, some task's cube carries another or its table target is
-/// within `0.085 m` (a 6 cm cube's diagonal) of a cube still there.
-fn given_too_early(scene: &Scene) -> bool {
+/// The mission in an order that works, and how many of its tasks were given too early:
+/// a task whose cube carries another, or whose table target is within 0.085 m (a 6 cm
+/// cube's diagonal) of a cube still there, goes after the task that follows it (the
+/// generator's reorder pairs are adjacent).
+fn working_order(scene: &Scene) -> (Vec<&scene::Task>, usize) {
+    let tasks: Vec<&scene::Task> = scene.missions.iter().flat_map(|m| &m.tasks).collect();
     let mut at: BTreeMap<&str, ([f64; 2], Option<&str>)> = scene
         .cubes
         .iter()
         .map(|(n, c)| (n.as_str(), ([c.position_m[0], c.position_m[1]], None)))
         .collect();
-    for task in scene.missions.iter().flat_map(|m| &m.tasks) {
-        if at.values().any(|(_, on)| *on == Some(task.cube.as_str())) {
-            return true;
-        }
-        let (xy, on) = match &task.place {
-            Place::Table { table, at_m } => {
-                let c = scene.tables.get(table).map_or([0.0; 2], |t| t.center_m);
-                ([c[0] + at_m[0], c[1] + at_m[1]], None)
-            }
-            Place::OnCube { on } => (
-                at.get(on.as_str()).map_or([0.0; 2], |a| a.0),
-                Some(on.as_str()),
-            ),
+    let (mut order, mut early, mut i) = (Vec::new(), 0, 0);
+    while let Some(task) = tasks.get(i) {
+        let blocked = |at: &BTreeMap<&str, ([f64; 2], Option<&str>)>, task: &scene::Task| {
+            at.values().any(|(_, on)| *on == Some(task.cube.as_str()))
+                || matches!(&task.place, Place::Table { table, at_m } if {
+                    let c = scene.tables.get(table).map_or([0.0; 2], |t| t.center_m);
+                    let xy = [c[0] + at_m[0], c[1] + at_m[1]];
+                    at.iter().any(|(n, (p, on))| {
+                        *n != task.cube.as_str()
+                            && on.is_none()
+                            && (p[0] - xy[0]).hypot(p[1] - xy[1]) < 0.085
+                    })
+                })
         };
-        let blocked = on.is_none()
-            && at.iter().any(|(n, (p, _))| {
-                *n != task.cube.as_str() && (p[0] - xy[0]).hypot(p[1] - xy[1]) < 0.085
-            });
-        if blocked {
-            return true;
+        let pair: Vec<&scene::Task> = match tasks.get(i + 1) {
+            Some(next) if blocked(&at, task) => {
+                early += 1;
+                vec![*next, *task]
+            }
+            _ => vec![*task],
+        };
+        i += pair.len();
+        for task in pair {
+            let moved = match &task.place {
+                Place::Table { table, at_m } => {
+                    let c = scene.tables.get(table).map_or([0.0; 2], |t| t.center_m);
+                    ([c[0] + at_m[0], c[1] + at_m[1]], None)
+                }
+                Place::OnCube { on } => {
+                    let xy = at.get(on.as_str()).map_or([0.0; 2], |a| a.0);
+                    (xy, Some(on.as_str()))
+                }
+            };
+            at.insert(task.cube.as_str(), moved);
+            order.push(task);
         }
-        at.insert(task.cube.as_str(), (xy, on));
     }
-    false
+    (order, early)
 }

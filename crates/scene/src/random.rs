@@ -73,7 +73,9 @@
 //!   (given first, the spot still holds the first cube).
 //!
 //! Measured over seeds 0..2000 (`cargo run --release -p scene --example random_distribution
-//! 2000 scenes/default.toml wide`): see the note in `docs/scene.md`.
+//! 2000 scenes/default.toml wide`): a pillar in 66 % of the scenes, a wall in 66 %, a task
+//! given too early in 65 % (18 % of the tasks), 3/4/5 work tables in 39/36/26 %; about
+//! 0.16 ms per scene.
 //!
 //! # The distribution
 //!
