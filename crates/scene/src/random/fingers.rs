@@ -73,9 +73,7 @@ impl<'a> Fingers<'a> {
     pub fn free(&self, pile: &Pile<'_>, others: &[Pile<'_>]) -> bool {
         let near: Vec<&Pile<'_>> = others
             .iter()
-            .filter(|o| {
-                super::layout::distance(o.xy, pile.xy) < self.corner_m() + o.radius_m + 0.01
-            })
+            .filter(|o| distance(o.xy, pile.xy) < self.corner_m() + o.radius_m + 0.01)
             .collect();
         match pile.yaw {
             Some(yaw) => {
@@ -107,7 +105,7 @@ impl<'a> Fingers<'a> {
                 .map(|(_, p)| *p)
                 .collect();
             rest.push(*new);
-            super::layout::distance(pile.xy, new.xy) > self.corner_m() + new.radius_m + 0.01
+            distance(pile.xy, new.xy) > self.corner_m() + new.radius_m + 0.01
                 || self.free(pile, &rest)
         })
     }
@@ -140,6 +138,13 @@ struct Finger {
     u: [f64; 2],
     v: [f64; 2],
     half: [f64; 2],
+}
+
+/// Horizontal distance between two points (as `layout`'s; kept here so the rule needs no
+/// sibling but `math`).
+fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
