@@ -17,6 +17,7 @@ mod grasp_order;
 mod kin_cli;
 mod missions;
 mod other_arms;
+mod planning;
 mod random_scenes;
 mod replay_browser;
 mod robustness;

@@ -310,7 +310,10 @@ fn wide_attempt(
             robot_table: "none".to_string(),
         });
     };
-    let Some(built) = cell::build(spec, robot_name, robot, axis_m, rng) else {
+    // The arm's direction at its home pose, in the world: the pan's, turned with the base (a
+    // UR's DH base is `base_link` turned by pi and its arm plane points along the DH -x).
+    let home = base.robot.base_yaw_rad + base.robot.home_q_rad[0];
+    let Some(built) = cell::build(spec, robot_name, robot, (axis_m, home), rng) else {
         return Ok(None);
     };
     let blockers: Vec<(&str, &Table)> = std::iter::once((robot_name.as_str(), robot))

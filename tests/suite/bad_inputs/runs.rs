@@ -46,6 +46,14 @@ pub fn failing() -> Vec<Case> {
             "ik_unreachable",
         ),
         failing_case(
+            "tasks-in-a-cycle",
+            &[
+                "--set",
+                "missions=[{ name = \"m\", tasks = [{ cube = \"red\", table = \"front\", at_m = [0.0, 0.0] }, { cube = \"blue\", table = \"front\", at_m = [-0.1, 0.0] }] }]",
+            ],
+            "no_order",
+        ),
+        failing_case(
             "task-timeout",
             &["--set", "limits.task_timeout_s=1"],
             "timeout",

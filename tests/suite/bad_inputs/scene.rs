@@ -122,6 +122,21 @@ pub fn missing_keys_and_bad_numbers() -> Vec<Case> {
         ),
         // --- Non-positive masses and sizes ---------------------------------------------------
         set_case(
+            "zero-plan-budget",
+            &["--set", "motion.plan_budget_s=0"],
+            &["{scene}:", "motion.plan_budget_s", "must be positive"],
+        ),
+        set_case(
+            "infinite-plan-budget",
+            &["--set", "motion.plan_budget_s=inf"],
+            &["{scene}:", "motion.plan_budget_s"],
+        ),
+        set_case(
+            "zero-plan-samples",
+            &["--set", "motion.plan_max_samples=0"],
+            &["{scene}:", "motion.plan_max_samples"],
+        ),
+        set_case(
             "negative-mass",
             &["--set", "cubes.red.mass_kg=-0.1"],
             &["{scene}:", "cubes.red.mass_kg", "must be positive", "-0.1"],

@@ -174,7 +174,8 @@ impl Planner<'_> {
     /// nothing else is named so). Then two passes over the carry heights
     /// ([`Self::carry_heights`]): the templates only at every height, then the search allowed
     /// ([`SEARCHES_PER_HEIGHT`] per height) at the heights marked for it. The first plan found
-    /// is the plan; otherwise the first failure of the search pass (or of the first pass).
+    /// is the plan; otherwise the failure at the search pass's last (lowest) height, or the first
+    /// pass's first.
     pub fn plan_task(
         &self,
         task: &Task,
@@ -223,9 +224,9 @@ impl Planner<'_> {
                             wall_time_s: started.elapsed().as_secs_f64(),
                         });
                     }
-                    Err(e) if search => {
-                        searched.get_or_insert(e);
-                    }
+                    // The last height of the search pass is the lowest, with the most
+                    // room: its failure says best what is in the way.
+                    Err(e) if search => searched = Some(e),
                     Err(e) => {
                         first.get_or_insert(e);
                     }

@@ -61,7 +61,7 @@ pub(super) fn build(
     spec: &RandomSpec,
     robot_name: &str,
     robot: &Table,
-    axis: [f64; 2],
+    (axis, home_rad): ([f64; 2], f64),
     rng: &mut SplitMix64,
 ) -> Option<Built> {
     let mut work: Vec<(String, Table)> = Vec::new();
@@ -86,8 +86,10 @@ pub(super) fn build(
         work.push((name("work", i + 1, robot_name), table));
     }
     let mut obstacles: Vec<(String, Table)> = Vec::new();
+    let (home_sin, home_cos) = math::sin_cos(home_rad);
     let clear = |t: &Table, obstacles: &[(String, Table)], work: &[(String, Table)]| {
-        gap(t, robot) >= OBSTACLE_GAP_M
+        off_home(t, axis, [home_cos, home_sin])
+            && gap(t, robot) >= OBSTACLE_GAP_M
             && work
                 .iter()
                 .chain(obstacles)
@@ -117,6 +119,25 @@ pub(super) fn build(
         obstacles.push((name("wall", i + 1, robot_name), wall));
     }
     Some(Built { work, obstacles })
+}
+
+/// Half the width of the corridor along the arm at its home pose that an obstacle keeps out
+/// of, m: the arm's links (the UR5's forearm is 0.06 m thick) and room for the clearance. The
+/// arm starts at `robot.home_q_rad`, stretched out over it to about 0.5 m.
+const HOME_CORRIDOR_HALF_M: f64 = 0.15;
+/// How far from the base axis that corridor runs, m (past the UR5's home reach of 0.49 m).
+const HOME_CORRIDOR_LENGTH_M: f64 = 0.75;
+
+/// Whether `t` keeps out of the corridor along the arm's home direction `home` (a unit
+/// vector) from `axis`: an obstacle there would stand in the arm before anything moved.
+fn off_home(t: &Table, axis: [f64; 2], home: [f64; 2]) -> bool {
+    let v = [t.center_m[0] - axis[0], t.center_m[1] - axis[1]];
+    let along = v[0] * home[0] + v[1] * home[1];
+    let across = (v[0] * home[1] - v[1] * home[0]).abs();
+    let half = (t.size_m[0] * t.size_m[0] + t.size_m[1] * t.size_m[1]).sqrt() / 2.0;
+    along + half < 0.0
+        || along - half > HOME_CORRIDOR_LENGTH_M
+        || across - half > HOME_CORRIDOR_HALF_M
 }
 
 /// A low wall along one side of `table`, parallel to it, a little beyond its edge, its top

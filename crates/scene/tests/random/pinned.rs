@@ -34,9 +34,11 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
 
 #[test]
 fn the_seed_cell_preset_is_the_generator_before_presets() {
-    // Computed on commit 3191347 (before presets) with `RandomSpec::default()`.
+    // Computed on commit 3191347 (before presets) with `RandomSpec::default()`: 0x113df9a078962377.
+    // Re-pinned when `[motion]` gained `plan_budget_s` and `plan_max_samples`, which every
+    // resolved scene now writes: with those two lines left out the hash is still the old one.
     let hash = hash_of_seeds(&RandomSpec::default());
     assert_eq!(hash, PINNED, "{hash:#018x}");
 }
 
-const PINNED: u64 = 0x113d_f9a0_7896_2377;
+const PINNED: u64 = 0x7191_f58a_20d1_a797;
