@@ -124,7 +124,7 @@ fn insert_fixtures(
     let floor_collider = world.insert_collider(
         ColliderBuilder::cuboid(FLOOR_HALF_SIDE_M, FLOOR_HALF_SIDE_M, FLOOR_HALF_THICKNESS_M)
             .friction(ROBOT_FRICTION as f32)
-            .user_data(Materials::tag(Material::Table)),
+            .user_data(Materials::tag(Material::Floor)),
         Some(floor),
     );
     body_names.insert(floor, "floor".to_string());
@@ -132,7 +132,7 @@ fn insert_fixtures(
         name: "floor".to_string(),
         collider: floor_collider,
     }];
-    for (name, table) in &scene.tables {
+    for (index, (name, table)) in scene.tables.iter().enumerate() {
         let half = [
             table.size_m[0] / 2.0,
             table.size_m[1] / 2.0,
@@ -145,8 +145,11 @@ fn insert_fixtures(
         )));
         let collider = world.insert_collider(
             ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
-                .friction(ROBOT_FRICTION as f32)
-                .user_data(Materials::tag(Material::Table)),
+                // The table's own friction; a pair with a cube is set exactly by the hook,
+                // a robot link gets the smaller of the two (`friction::Materials`).
+                .friction(table.friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .user_data(Materials::tag(Material::Table(index))),
             Some(body),
         );
         body_names.insert(body, format!("table {name}"));
@@ -283,6 +286,7 @@ impl Cell {
             materials: Materials {
                 pad_friction: scene.gripper.pad_friction,
                 cube_friction: scene.cubes.values().map(|c| c.friction).collect(),
+                table_friction: scene.tables.values().map(|t| t.friction).collect(),
                 anchors: scene
                     .physics
                     .pad_friction_anchors

@@ -6,8 +6,8 @@ use std::sync::Mutex;
 
 use rapier3d::prelude::*;
 
-/// Friction between robot links (other than the pads) and anything else; also the tables' and
-/// the floor's own coefficient.
+/// Friction between robot links (other than the pads) and anything else; also the floor's own
+/// coefficient (the floor has no scene key).
 pub const ROBOT_FRICTION: f64 = 0.5;
 
 /// What a collider is made of; [`Materials::tag`] of it is the collider's user data.
@@ -17,8 +17,10 @@ pub(super) enum Material {
     Robot,
     /// A pad link's collider.
     Pad,
-    /// A table or the floor.
-    Table,
+    /// The table of this scene index (`scene.tables` order).
+    Table(usize),
+    /// The floor.
+    Floor,
     /// The cube of this scene index.
     Cube(usize),
 }
@@ -26,14 +28,26 @@ pub(super) enum Material {
 /// Exact pairwise friction, applied by a contact-modification hook.
 ///
 /// rapier combines two colliders' coefficients with one rule per pair; no single rule yields
-/// the scene's numbers for every pair (pad-cube = `gripper.pad_friction`, cube-table =
-/// `cube.friction`, cube-cube = the smaller of the two cubes' `friction`). So every cube
-/// collider carries `MODIFY_SOLVER_CONTACTS` and the hook writes the coefficient of the pair.
+/// the scene's numbers for every pair. So every cube collider carries `MODIFY_SOLVER_CONTACTS`
+/// and the hook writes the coefficient of the pair ([`Materials::friction`]):
+///
+/// - pad-cube: `gripper.pad_friction`, exactly;
+/// - cube-cube: the smaller of the two cubes' `friction`;
+/// - cube-table: the smaller of the cube's and the table's `friction` (the same rule as
+///   cube-cube: the slipperier surface decides, so a waxed table slides every cube and a
+///   rubber one grips none better than the cube allows; the defaults, 0.5 and 0.5, give 0.5);
+/// - cube-floor and cube-robot link: the cube's `friction` (neither has a key of its own).
+///
+/// The pairs without a cube are not hooked: a table collider carries its `friction` with
+/// rapier's `Min` combine rule, so a robot link on a table gets the smaller of
+/// [`ROBOT_FRICTION`] and the table's, the same rule again.
 pub(super) struct Materials {
     /// `gripper.pad_friction`.
     pub pad_friction: f64,
     /// Each cube's `friction`, in scene order.
     pub cube_friction: Vec<f64>,
+    /// Each table's `friction`, in scene order.
+    pub table_friction: Vec<f64>,
     /// The pad-cube friction anchors (`physics.pad_friction_anchors`), `None` when off.
     pub anchors: Option<PadAnchors>,
 }
@@ -156,15 +170,18 @@ impl PadAnchors {
 impl Materials {
     const ROBOT: u128 = 0;
     const PAD: u128 = 1;
-    const TABLE: u128 = 2;
+    const FLOOR: u128 = 2;
     const CUBE0: u128 = 3;
+    /// Tables count from here, far above any cube index.
+    const TABLE0: u128 = 1 << 64;
 
     /// The collider user data that marks `m`.
     pub fn tag(m: Material) -> u128 {
         match m {
             Material::Robot => Self::ROBOT,
             Material::Pad => Self::PAD,
-            Material::Table => Self::TABLE,
+            Material::Floor => Self::FLOOR,
+            Material::Table(i) => Self::TABLE0 + i as u128,
             Material::Cube(i) => Self::CUBE0 + i as u128,
         }
     }
@@ -172,18 +189,24 @@ impl Materials {
     fn material(tag: u128) -> Material {
         match tag {
             Self::PAD => Material::Pad,
-            Self::TABLE => Material::Table,
+            Self::FLOOR => Material::Floor,
+            t if t >= Self::TABLE0 => Material::Table((t - Self::TABLE0) as usize),
             t if t >= Self::CUBE0 => Material::Cube((t - Self::CUBE0) as usize),
             _ => Material::Robot,
         }
     }
 
-    fn friction(&self, a: Material, b: Material) -> f64 {
+    /// The friction coefficient of the pair `a`-`b` (the rules in [`Materials`]).
+    pub fn friction(&self, a: Material, b: Material) -> f64 {
         use Material::*;
         match (a, b) {
             (Cube(i), Cube(j)) => self.cube_friction[i].min(self.cube_friction[j]),
             (Cube(_), Pad) | (Pad, Cube(_)) => self.pad_friction,
+            (Cube(i), Table(t)) | (Table(t), Cube(i)) => {
+                self.cube_friction[i].min(self.table_friction[t])
+            }
             (Cube(i), _) | (_, Cube(i)) => self.cube_friction[i],
+            (Table(t), _) | (_, Table(t)) => ROBOT_FRICTION.min(self.table_friction[t]),
             _ => ROBOT_FRICTION,
         }
     }
@@ -211,6 +234,57 @@ impl PhysicsHooks for Materials {
             if let (true, Some(anchors), Some(poses)) = (pad_cube, &self.anchors, poses) {
                 anchors.hold(key, poses, rigid);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn materials() -> Materials {
+        Materials {
+            pad_friction: 0.8,
+            cube_friction: vec![0.5, 0.3],
+            table_friction: vec![0.5, 0.1, 0.9],
+            anchors: None,
+        }
+    }
+
+    #[test]
+    fn each_pair_gets_the_documented_coefficient() {
+        use Material::*;
+        let m = materials();
+        // Both orders give the same coefficient.
+        for (a, b, mu) in [
+            (Cube(0), Pad, 0.8),
+            (Cube(0), Cube(1), 0.3),
+            (Cube(0), Table(0), 0.5),
+            (Cube(0), Table(1), 0.1), // the slipperier table decides
+            (Cube(1), Table(2), 0.3), // the slipperier cube decides
+            (Cube(1), Floor, 0.3),
+            (Cube(1), Robot, 0.3),
+            (Table(1), Robot, 0.1),
+            (Table(2), Robot, ROBOT_FRICTION),
+            (Floor, Robot, ROBOT_FRICTION),
+        ] {
+            assert_eq!(m.friction(a, b), mu, "{a:?}-{b:?}");
+            assert_eq!(m.friction(b, a), mu, "{b:?}-{a:?}");
+        }
+    }
+
+    #[test]
+    fn tags_name_their_material_back() {
+        for m in [
+            Material::Robot,
+            Material::Pad,
+            Material::Floor,
+            Material::Table(0),
+            Material::Table(7),
+            Material::Cube(0),
+            Material::Cube(12),
+        ] {
+            assert_eq!(Materials::material(Materials::tag(m)), m);
         }
     }
 }
