@@ -148,16 +148,7 @@ impl Watch {
                     if matches!(other, BodyRef::Link { .. }) {
                         continue;
                     }
-                    let allowed = match self.phase {
-                        Some(Phase::Close | Phase::Lift) => held.resting_on.contains(other),
-                        Some(Phase::Place | Phase::Release) => {
-                            self.place_support.as_ref() == Some(other)
-                                || held.resting_on.contains(other)
-                                    && self.phase == Some(Phase::Release)
-                        }
-                        _ => false,
-                    };
-                    if !allowed {
+                    if !self.may_rest_on(held, other) {
                         return Some(Finding {
                             kind: FailureKind::Collision,
                             cube: Some(held.cube.clone()),
@@ -175,18 +166,39 @@ impl Watch {
         None
     }
 
-    /// Whether contact `c` is the held cube resting on something (not the robot).
-    pub fn held_cube_rests(&self, c: &Contact) -> bool {
+    /// Whether the held cube may touch `other` now: its support at the lift's start, its
+    /// target at the place's end (and its old support again while it is let go there).
+    fn may_rest_on(&self, held: &Held, other: &BodyRef) -> bool {
+        match self.phase {
+            Some(Phase::Close | Phase::Lift) => held.resting_on.contains(other),
+            Some(Phase::Place | Phase::Release) => {
+                self.place_support.as_ref() == Some(other)
+                    || held.resting_on.contains(other) && self.phase == Some(Phase::Release)
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether the held cube stands on what it may rest on (its support at the lift's start,
+    /// its target at the place's end), touching it within [`TOUCH_DISTANCE_M`]: then part of
+    /// its weight goes into the support, and the pads squeeze it there. Touching anything
+    /// else is a collision ([`Self::contacts`]), not a rest.
+    pub fn held_cube_supported(&self, contacts: &[Contact]) -> bool {
         let Some(held) = &self.held else { return false };
         let me = BodyRef::Cube(held.cube.clone());
-        let other = if c.a == me {
-            &c.b
-        } else if c.b == me {
-            &c.a
-        } else {
-            return false;
-        };
-        !matches!(other, BodyRef::Link { .. })
+        contacts
+            .iter()
+            .filter(|c| c.distance_m <= TOUCH_DISTANCE_M)
+            .any(|c| {
+                let other = if c.a == me {
+                    &c.b
+                } else if c.b == me {
+                    &c.a
+                } else {
+                    return false;
+                };
+                !matches!(other, BodyRef::Link { .. }) && self.may_rest_on(held, other)
+            })
     }
 
     fn during(&self) -> String {
@@ -260,13 +272,25 @@ impl Watch {
     }
 
     /// Checks the torques the contacts exert on the joints against the model's: the
-    /// protective stop.
-    pub fn torques(&mut self, felt: &Joints, modelled: &Joints) -> Option<Finding> {
-        // The model cannot tell whether the held cube rests on something (at the lift's start,
-        // the place's end): a deviation of up to the payload's own torque is the payload.
+    /// protective stop. `supported`: the held cube stands on its support
+    /// ([`Self::held_cube_supported`]).
+    ///
+    /// While it stands there, the model cannot tell how much of its weight the support takes
+    /// (at the lift's start, the place's end), so a deviation of up to the payload's own
+    /// torque is the payload, and the bound widens by it. Carried free, the pads take all of
+    /// it and the bound is `robot.protective_stop_torque_nm` alone: a widened bound would let
+    /// a 2 kg cube carried at arm's length press on an obstacle with 12 N·m more at the
+    /// shoulder before the arm stopped.
+    pub fn torques(
+        &mut self,
+        felt: &Joints,
+        modelled: &Joints,
+        supported: bool,
+    ) -> Option<Finding> {
         for i in 0..6 {
             let deviation = (felt[i] - modelled[i]).abs();
-            let bound = self.torque_bound_nm[i] + modelled[i].abs();
+            let share = if supported { modelled[i].abs() } else { 0.0 };
+            let bound = self.torque_bound_nm[i] + share;
             self.peak_torque_deviation_nm[i] = self.peak_torque_deviation_nm[i].max(deviation);
             if deviation > bound {
                 return Some(Finding {
@@ -446,3 +470,6 @@ fn update_utilisation(
         *peak = peak.max(u);
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -650,9 +650,10 @@ impl<'a, P: Plant> Exec<'a, P> {
         // pressing it into the support with up to about 30 N (measured on 4 cm cubes, at every
         // solver setting tried), which the joints would read as a push. Then the protective
         // stop counts only the arm's own contacts; otherwise (a pad landing on a cube in the
-        // descent, the held cube pushed into a stack in the place) every contact counts.
-        let grasping = matches!(self.watch.phase, Some(Phase::Close | Phase::Release))
-            || contacts.iter().any(|c| self.watch.held_cube_rests(c));
+        // descent, the held cube carried into anything) every contact counts. Only its own
+        // support counts as standing: a held cube touching anything else is not resting.
+        let supported = self.watch.held_cube_supported(&contacts);
+        let grasping = matches!(self.watch.phase, Some(Phase::Close | Phase::Release)) || supported;
         if let Some(mut forces) = self.plant.robot_contact_forces() {
             if grasping {
                 forces.retain(|f| !f.finger);
@@ -667,7 +668,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             let expected = self
                 .watch
                 .payload_torques_nm(model, &base, &q, cube.as_ref());
-            if let Some(f) = self.watch.torques(&felt, &expected) {
+            if let Some(f) = self.watch.torques(&felt, &expected, supported) {
                 return Err(self.found(f));
             }
         }
