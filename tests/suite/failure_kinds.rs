@@ -2,12 +2,13 @@
 //! with a few overrides) where the thing happens, and the report saying so. The fake-plant
 //! tests in `crates/runner/tests/fake_missions.rs` inject every kind without physics.
 //!
-//! Three kinds have no scene here: `collision`, `topple` and `not_settled`. The planner keeps
-//! every motion clear of what perception sees (grown by three standard deviations of its
-//! noise), and no scene tried made rapier put the robot on something it had not planned for
-//! (zero clearances, arms 30x softer, 1.2 cm and 0.05 rad of noise on 24 seeds); cubes that
-//! fall land flat (off a stack, off a table's edge, onto a small cube, dropped 0.3 m); and a
-//! cube at rest has exactly zero speed in rapier (a rest speed of 1e-12 m/s, judged at once).
+//! Three kinds have their scenes in `physics_failures.rs`: `collision`, `topple` and
+//! `not_settled`. The planner keeps every motion clear of what perception sees (grown by three
+//! standard deviations of its noise), and no scene tried here made rapier put the robot on
+//! something it had not planned for (zero clearances, arms 30x softer, 1.2 cm and 0.05 rad of
+//! noise on 24 seeds): a collision needs a fixture the controller is not told of. Cubes that
+//! fall off a same-sized stack land flat, and a cube at rest has exactly zero speed in rapier:
+//! a topple needs a big cube tipping over a small one, a cube still moving a slope.
 
 use std::path::Path;
 

@@ -179,8 +179,15 @@ fn insert_cubes(
             Translation3::from(Vector3::from(cube.position_m)),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
         );
-        let body =
-            world.insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+        // Never asleep: rapier puts a body to sleep once it has moved slower than 5 cm/s and
+        // 0.5 rad/s for 0.5 s, and a sleeping body no longer feels gravity. A cube carried
+        // slowly in the hand had used that up by its release, so it froze the moment the pads
+        // let go, mid-slide on a slope steeper than its friction (a real slide, not a rest).
+        let body = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(pose_from_iso(&world_from_cube))
+                .can_sleep(false),
+        );
         let h = (cube.size_m / 2.0) as f32;
         let collider = world.insert_collider(
             ColliderBuilder::cuboid(h, h, h)
