@@ -161,6 +161,12 @@ fn insert_fixtures(
     fixtures
 }
 
+/// A cube slower than this (and [`CUBE_SLEEP_RATE_RAD_S`]) for rapier's 0.5 s may sleep, m/s
+/// (rapier's default: 0.05).
+const CUBE_SLEEP_SPEED_M_S: f32 = 1e-3;
+/// ... and turning slower than this, rad/s (rapier's default: 0.5).
+const CUBE_SLEEP_RATE_RAD_S: f32 = 1e-2;
+
 /// Inserts the scene's cubes: dynamic boxes whose mass gives the inertia of a uniform cube.
 /// Their material index is their scene index, whatever the order of insertion.
 fn insert_cubes(
@@ -179,15 +185,18 @@ fn insert_cubes(
             Translation3::from(Vector3::from(cube.position_m)),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
         );
-        // Never asleep: rapier puts a body to sleep once it has moved slower than 5 cm/s and
-        // 0.5 rad/s for 0.5 s, and a sleeping body no longer feels gravity. A cube carried
-        // slowly in the hand had used that up by its release, so it froze the moment the pads
-        // let go, mid-slide on a slope steeper than its friction (a real slide, not a rest).
-        let body = world.insert_body(
-            RigidBodyBuilder::dynamic()
-                .pose(pose_from_iso(&world_from_cube))
-                .can_sleep(false),
-        );
+        // Asleep only when truly still: rapier puts a body to sleep once it has moved slower
+        // than 5 cm/s and 0.5 rad/s for 0.5 s, and a sleeping body feels no gravity. A cube
+        // carried slowly had used that up by its release, so it froze the moment the pads let
+        // go, mid-slide on a slope steeper than its friction (a real slide, not a rest), and
+        // judged `at_rest`. Here a cube sleeps below 1 mm/s and 0.01 rad/s: half the verdict's
+        // default rest speed, so whatever the judge would call moving stays awake.
+        let body =
+            world.insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+        if let Some(b) = world.bodies.get_mut(body) {
+            b.activation_mut().normalized_linear_threshold = CUBE_SLEEP_SPEED_M_S;
+            b.activation_mut().angular_threshold = CUBE_SLEEP_RATE_RAD_S;
+        }
         let h = (cube.size_m / 2.0) as f32;
         let collider = world.insert_collider(
             ColliderBuilder::cuboid(h, h, h)
