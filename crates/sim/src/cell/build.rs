@@ -124,7 +124,7 @@ fn insert_fixtures(
     let floor_collider = world.insert_collider(
         ColliderBuilder::cuboid(FLOOR_HALF_SIDE_M, FLOOR_HALF_SIDE_M, FLOOR_HALF_THICKNESS_M)
             .friction(ROBOT_FRICTION as f32)
-            .user_data(Materials::tag(Material::Table)),
+            .user_data(Materials::tag(Material::Floor)),
         Some(floor),
     );
     body_names.insert(floor, "floor".to_string());
@@ -132,7 +132,7 @@ fn insert_fixtures(
         name: "floor".to_string(),
         collider: floor_collider,
     }];
-    for (name, table) in &scene.tables {
+    for (index, (name, table)) in scene.tables.iter().enumerate() {
         let half = [
             table.size_m[0] / 2.0,
             table.size_m[1] / 2.0,
@@ -145,8 +145,11 @@ fn insert_fixtures(
         )));
         let collider = world.insert_collider(
             ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
-                .friction(ROBOT_FRICTION as f32)
-                .user_data(Materials::tag(Material::Table)),
+                // The table's own friction; a pair with a cube is set exactly by the hook,
+                // a robot link gets the smaller of the two (`friction::Materials`).
+                .friction(table.friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .user_data(Materials::tag(Material::Table(index))),
             Some(body),
         );
         body_names.insert(body, format!("table {name}"));
@@ -157,6 +160,12 @@ fn insert_fixtures(
     }
     fixtures
 }
+
+/// A cube slower than this (and [`CUBE_SLEEP_RATE_RAD_S`]) for rapier's 0.5 s may sleep, m/s
+/// (rapier's default: 0.05).
+const CUBE_SLEEP_SPEED_M_S: f32 = 1e-3;
+/// ... and turning slower than this, rad/s (rapier's default: 0.5).
+const CUBE_SLEEP_RATE_RAD_S: f32 = 1e-2;
 
 /// Inserts the scene's cubes: dynamic boxes whose mass gives the inertia of a uniform cube.
 /// Their material index is their scene index, whatever the order of insertion.
@@ -176,8 +185,18 @@ fn insert_cubes(
             Translation3::from(Vector3::from(cube.position_m)),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), cube.yaw_rad),
         );
+        // Asleep only when truly still: rapier puts a body to sleep once it has moved slower
+        // than 5 cm/s and 0.5 rad/s for 0.5 s, and a sleeping body feels no gravity. A cube
+        // carried slowly had used that up by its release, so it froze the moment the pads let
+        // go, mid-slide on a slope steeper than its friction (a real slide, not a rest), and
+        // judged `at_rest`. Here a cube sleeps below 1 mm/s and 0.01 rad/s: half the verdict's
+        // default rest speed, so whatever the judge would call moving stays awake.
         let body =
             world.insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+        if let Some(b) = world.bodies.get_mut(body) {
+            b.activation_mut().normalized_linear_threshold = CUBE_SLEEP_SPEED_M_S;
+            b.activation_mut().angular_threshold = CUBE_SLEEP_RATE_RAD_S;
+        }
         let h = (cube.size_m / 2.0) as f32;
         let collider = world.insert_collider(
             ColliderBuilder::cuboid(h, h, h)
@@ -283,6 +302,7 @@ impl Cell {
             materials: Materials {
                 pad_friction: scene.gripper.pad_friction,
                 cube_friction: scene.cubes.values().map(|c| c.friction).collect(),
+                table_friction: scene.tables.values().map(|t| t.friction).collect(),
                 anchors: scene
                     .physics
                     .pad_friction_anchors
