@@ -20,6 +20,7 @@ mod other_arms;
 mod random_scenes;
 mod replay_browser;
 mod robustness;
+mod self_collision;
 mod slurm;
 mod sweep;
 mod vendor_rg2;

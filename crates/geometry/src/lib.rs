@@ -5,7 +5,9 @@
 //! spheres, capsules and convex hulls, in metres, serialisable), its compiled form for queries
 //! ([`Solid`]), the distance query between two placed solids ([`distance`]), and the data a
 //! planner needs to place a robot's collision shapes from its kinematic frames
-//! ([`RobotShapes`]). It wraps parry3d (the collision library rapier is built on) behind that
+//! ([`RobotShapes`]), and the robot's allowed-collision matrix ([`SelfCollision`]: which
+//! pairs of its own links a planner must keep apart, from the tree and sampled
+//! configurations). It wraps parry3d (the collision library rapier is built on) behind that
 //! API, so that planning code can check clearances without naming the simulator: besides
 //! `sim`, it is the only crate that names parry3d, and no parry type appears in its API.
 //!
@@ -31,7 +33,12 @@
 //! error of about 1e-6 m over the cell's extent; planners use clearances of millimetres.
 
 mod robot;
+mod self_collision;
 mod shape;
 
 pub use robot::{PartKind, RobotPart, RobotShapes};
+pub use self_collision::{
+    DEFAULT_SAMPLES, DEFAULT_SEED, HELD_CUBE, LinkPair, PairRule, SELF_CLEARANCE_M, SelfCollision,
+    SelfCollisionInput,
+};
 pub use shape::{Shape, Solid, distance, distance_at_least, intersects};

@@ -20,7 +20,8 @@ pub struct RobotPart {
     pub link: String,
     /// Link or finger.
     pub kind: PartKind,
-    /// The kinematic frame it rides on: 0 the arm's base (it never moves), `i` in 1..=6 the
+    /// The kinematic frame it rides on: 0 the arm's base (it never moves: a planner checks it
+    /// against the robot's own moving links only), `i` in 1..=6 the
     /// frame that joint `i` turns (the DH frame `i`; 6 is `tool0`, which the gripper rides on).
     pub frame: usize,
     /// The shape's pose in that frame. For a finger, at the width of
@@ -37,6 +38,10 @@ pub struct RobotShapes {
     pub parts: Vec<RobotPart>,
     /// The width between the pads the fingers are placed at, m.
     pub gripper_width_m: f64,
+    /// The pairs of links joined by a joint in the robot's tree (parent, child), after links
+    /// on fixed joints were merged into their parents: what an allowed-collision matrix
+    /// calls adjacent ([`crate::SelfCollision`]).
+    pub adjacent: Vec<(String, String)>,
 }
 
 impl RobotShapes {

@@ -8,11 +8,22 @@
 //! the path can advance by that much of `d - clearance` before it must be measured again.
 //! Nothing between two measurements can come closer than the clearance, so the check is a
 //! true sweep, not a sampling.
+//!
+//! The robot is also checked against itself: every pair of links the allowed-collision matrix
+//! ([`geometry::SelfCollision`], derived once per mission by [`self_collision`]) says is
+//! `checked`, and the held cube against every link the matrix checks it with (not the fingers
+//! holding it, not the gripper's body), keeping [`SELF_CLEARANCE_M`] (or the path's own
+//! clearance if smaller). Both parts of such a pair move, so a joint step closes their gap by
+//! at most twice the displacement bound: the advancement takes half the room for them.
 
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 use control::{BodyRef, Joints};
-use geometry::{PartKind, RobotShapes, Shape, Solid};
+use geometry::{
+    HELD_CUBE, PairRule, PartKind, RobotPart, RobotShapes, SelfCollision, SelfCollisionInput,
+    Shape, Solid,
+};
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use scene::Scene;
@@ -28,6 +39,9 @@ const MAX_ADVANCE_M: f64 = 0.05;
 const KNOT_SPACING_M: f64 = 0.002;
 /// A path this long (in displacement bound) is refused rather than checked, m.
 const MAX_PATH_BOUND_M: f64 = 200.0;
+/// The clearance the robot keeps from itself (the pairs of its links the matrix checks, the
+/// held cube and the arm) when the path's own clearance is larger, m.
+pub(crate) const SELF_CLEARANCE_M: f64 = geometry::SELF_CLEARANCE_M;
 
 /// One thing in the cell a plan must keep clear of.
 #[derive(Clone, Debug)]
@@ -128,10 +142,35 @@ pub(crate) fn cube_shape(size_m: f64) -> Shape {
     }
 }
 
-/// The robot's shapes at one gripper width, with their motion bounds.
+/// The robot's shapes at one gripper width, and the pairs of its links that are checked
+/// against each other (shared by every width of one mission).
 #[derive(Clone, Debug)]
 pub(crate) struct RobotGeometry {
     pub shapes: RobotShapes,
+    pub self_collision: Arc<SelfCollision>,
+}
+
+/// The allowed-collision matrix of the robot `variants` describe (its shapes at the open
+/// width first, then at each grasp width), holding a cube of edge `cube_m` at the TCP, from
+/// `start_q`: [`geometry::DEFAULT_SAMPLES`] configurations within `model`'s limits, a pair
+/// `never` when it stays [`SELF_CLEARANCE_M`] apart.
+pub(crate) fn self_collision(
+    model: &UrModel,
+    variants: &[RobotShapes],
+    cube_m: f64,
+    start_q: &Joints,
+) -> SelfCollision {
+    let input = SelfCollisionInput {
+        variants,
+        held: (cube_m > 0.0).then(|| (model.tool0_from_tcp, Solid::new(&cube_shape(cube_m)))),
+        start_q: *start_q,
+        lower_rad: model.limits.lower_rad,
+        upper_rad: model.limits.upper_rad,
+        samples: geometry::DEFAULT_SAMPLES,
+        seed: geometry::DEFAULT_SEED,
+        never_m: SELF_CLEARANCE_M,
+    };
+    SelfCollision::derive(&input, |q| model.base_from_dh_frames(q))
 }
 
 /// A cube carried in the hand, for the check.
@@ -228,7 +267,8 @@ impl Checker<'_> {
         allowed: &Allowed,
     ) -> Vec<Pair<'r>> {
         let mut out = Vec::new();
-        for part in &robot.shapes.parts {
+        // The fixed base never moves: what it touches in the cell is its mount.
+        for part in robot.shapes.parts.iter().filter(|p| p.frame > 0) {
             for (index, o) in self.world.obstacles.iter().enumerate() {
                 if part.kind == PartKind::Finger && allowed.fingers.contains(&o.body) {
                     continue;
@@ -241,7 +281,7 @@ impl Checker<'_> {
                 }
                 out.push(Pair {
                     mover: Mover::Part(part),
-                    obstacle: index,
+                    other: Other::Obstacle(index),
                     bound_m: 0.0,
                 });
             }
@@ -253,17 +293,20 @@ impl Checker<'_> {
                 }
                 out.push(Pair {
                     mover: Mover::Held(c),
-                    obstacle: index,
+                    other: Other::Obstacle(index),
                     bound_m: 0.0,
                 });
             }
         }
+        out.extend(self_pairs(robot, carried));
         out
     }
 
     /// Refreshes the lower bound of every pair closer than [`REFRESH_M`] at `q`, and returns
-    /// the pair with the smallest bound (its bound then exact, unless every pair is far).
-    fn nearest(&self, pairs: &mut [Pair<'_>], q: &Joints) -> Option<usize> {
+    /// the pair with the least room to advance before it could come within `clearance_m`
+    /// ([`Pair::slack_m`]; its bound then exact, unless every pair is far). A pair closer than
+    /// the clearance has no room, so it is the one returned when there is one.
+    fn nearest(&self, pairs: &mut [Pair<'_>], q: &Joints, clearance_m: f64) -> Option<usize> {
         let frames = self.model.base_from_dh_frames(q);
         let world_from_frames: [Isometry3<f64>; 7] =
             std::array::from_fn(|i| self.world_from_base * frames[i]);
@@ -280,17 +323,28 @@ impl Checker<'_> {
                         &c.solid,
                     ),
                 };
-                let o = &self.world.obstacles[pair.obstacle];
+                let (other_pose, other_solid) = match pair.other {
+                    Other::Obstacle(index) => {
+                        let o = &self.world.obstacles[index];
+                        (o.world_from_obstacle, &o.solid)
+                    }
+                    Other::Part(part) => (
+                        world_from_frames[part.frame] * part.frame_from_part,
+                        &part.solid,
+                    ),
+                };
                 pair.bound_m = geometry::distance_at_least(
                     &pose,
                     solid,
-                    &o.world_from_obstacle,
-                    &o.solid,
+                    &other_pose,
+                    other_solid,
                     2.0 * REFRESH_M,
                 );
             }
-            if best.is_none_or(|(_, b)| pair.bound_m < b) {
-                best = Some((i, pair.bound_m));
+            // The pair with the least room to advance (self pairs close twice as fast).
+            let slack = pair.slack_m(clearance_m);
+            if best.is_none_or(|(_, b)| slack < b) {
+                best = Some((i, slack));
             }
         }
         best.map(|(i, _)| i)
@@ -301,7 +355,14 @@ impl Checker<'_> {
             Mover::Part(part) => part.link.clone(),
             Mover::Held(c) => format!("the held cube {}", c.name),
         };
-        (part, self.world.obstacles[pair.obstacle].body.clone())
+        let body = match pair.other {
+            Other::Obstacle(index) => self.world.obstacles[index].body.clone(),
+            Other::Part(part) => BodyRef::Link {
+                link: part.link.clone(),
+                finger: part.kind == PartKind::Finger,
+            },
+        };
+        (part, body)
     }
 
     /// Checks the joint-space polyline `path` (at least one configuration) for `robot`
@@ -356,18 +417,22 @@ impl Checker<'_> {
         let mut pairs = self.pairs(robot, carried, allowed);
         let mut k = 0;
         loop {
-            let Some(nearest) = self.nearest(&mut pairs, &knots[k]) else {
+            let Some(nearest) = self.nearest(&mut pairs, &knots[k], clearance_m) else {
                 return Ok(best);
             };
             let d = pairs[nearest].bound_m;
-            if d < best.min_distance_m {
-                let (part, body) = self.describe(&pairs[nearest]);
+            if let Some(closest) = pairs
+                .iter()
+                .min_by(|a, b| a.bound_m.total_cmp(&b.bound_m))
+                .filter(|p| p.bound_m < best.min_distance_m)
+            {
+                let (part, body) = self.describe(closest);
                 best = Clear {
-                    min_distance_m: d,
+                    min_distance_m: closest.bound_m,
                     closest: format!("{part} and {body}"),
                 };
             }
-            if d < clearance_m {
+            if d < pairs[nearest].clearance_m(clearance_m) {
                 let (part, body) = self.describe(&pairs[nearest]);
                 return Err(Blocked {
                     part,
@@ -379,7 +444,7 @@ impl Checker<'_> {
             if k + 1 == knots.len() {
                 return Ok(best);
             }
-            let room = (d - clearance_m).min(MAX_ADVANCE_M);
+            let room = pairs[nearest].slack_m(clearance_m).min(MAX_ADVANCE_M);
             // The farthest knot the room reaches (at least the next one: knots are at most
             // KNOT_SPACING_M of bound apart, so that much is the check's resolution).
             let mut next = k + 1;
@@ -388,7 +453,7 @@ impl Checker<'_> {
             }
             let moved = along[next] - along[k];
             for pair in &mut pairs {
-                pair.bound_m -= moved;
+                pair.bound_m -= moved * pair.closing_rate();
             }
             k = next;
         }
@@ -402,11 +467,76 @@ enum Mover<'r> {
     Held(&'r Carried),
 }
 
+/// What a mover is checked against: an obstacle of the world (by index), or another part of
+/// the robot.
+#[derive(Clone, Copy)]
+enum Other<'r> {
+    Obstacle(usize),
+    Part(&'r RobotPart),
+}
+
 /// A pair a path check measures, with a lower bound of its distance at the current knot.
 struct Pair<'r> {
     mover: Mover<'r>,
-    obstacle: usize,
+    other: Other<'r>,
     bound_m: f64,
+}
+
+impl Pair<'_> {
+    /// How fast the pair's gap can close per metre of the displacement bound: 1 against the
+    /// world, 2 when both are parts of the robot (each moves by at most the bound).
+    fn closing_rate(&self) -> f64 {
+        match self.other {
+            Other::Obstacle(_) => 1.0,
+            Other::Part(_) => 2.0,
+        }
+    }
+
+    /// The clearance the pair keeps on a path checked with `clearance_m`: that, or
+    /// [`SELF_CLEARANCE_M`] if smaller for the robot against itself.
+    fn clearance_m(&self, clearance_m: f64) -> f64 {
+        match self.other {
+            Other::Obstacle(_) => clearance_m,
+            Other::Part(_) => clearance_m.min(SELF_CLEARANCE_M),
+        }
+    }
+
+    /// How far along the displacement bound the path may advance before the pair could come
+    /// within its clearance, m (negative when it already is).
+    fn slack_m(&self, clearance_m: f64) -> f64 {
+        (self.bound_m - self.clearance_m(clearance_m)) / self.closing_rate()
+    }
+}
+
+/// The robot's pairs with itself: every two parts of links the matrix checks, and the held
+/// cube with every part of a link the matrix checks it with.
+fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec<Pair<'r>> {
+    let acm = &robot.self_collision;
+    let parts = &robot.shapes.parts;
+    let mut out = Vec::new();
+    for (i, a) in parts.iter().enumerate() {
+        for b in &parts[i + 1..] {
+            if a.link != b.link && acm.checks(&a.link, &b.link) {
+                out.push(Pair {
+                    mover: Mover::Part(a),
+                    other: Other::Part(b),
+                    bound_m: 0.0,
+                });
+            }
+        }
+    }
+    if let Some(c) = carried {
+        for p in parts {
+            if acm.rule(HELD_CUBE, &p.link) == Some(PairRule::Checked) {
+                out.push(Pair {
+                    mover: Mover::Held(c),
+                    other: Other::Part(p),
+                    bound_m: 0.0,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// A TCP pointing straight down (z = -world z) with its x axis at `yaw_rad` about world z,
@@ -418,3 +548,7 @@ pub(crate) fn tcp_down(position: Vector3<f64>, yaw_rad: f64) -> Isometry3<f64> {
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad) * down,
     )
 }
+
+#[cfg(test)]
+#[path = "clearance_tests.rs"]
+mod tests;

@@ -32,7 +32,9 @@ pub enum FailureKind {
     /// support), upright.
     FellOff,
     /// The robot (or the cube it holds) touched something it must not: the detail names the
-    /// link and the body.
+    /// link and the body. The robot touching itself is one too, naming both links
+    /// (`forearm_link touched base_link`): the physics lets the links collide that no joint
+    /// joins (docs/self-collision.md), and there is no separate kind for it.
     Collision,
     /// A joint's torque departed from what the arm's model expects by more than
     /// `robot.protective_stop_torque_nm`: the arm stopped where it was, as a UR's protective

@@ -72,7 +72,7 @@ struct GripperParts {
     gripper: Gripper,
     /// The robot's colliders other than the pads.
     robot_colliders: Vec<ColliderHandle>,
-    /// Every robot collider but the fixed base's, for the planner.
+    /// Every robot collider, for the planner.
     robot_parts: Vec<RobotCollider>,
 }
 
@@ -277,6 +277,8 @@ impl Cell {
         robot.name_bodies(&mut body_names);
         let arm_joints = robot.arm_joints(&urdfs.arm_chain)?;
         let parts = gripper_parts(&mut world, scene, &urdfs, &robot, &mut warnings)?;
+        let self_contacts = robot.enable_self_contacts(&mut world, &urdfs, &mut warnings);
+        let adjacent_links = robot.adjacent_links();
         let frames = robot.frames(&scene.gripper)?;
         let mut cell = Self {
             world,
@@ -293,6 +295,8 @@ impl Cell {
             gripper: parts.gripper,
             robot_parts: parts.robot_parts,
             robot_colliders: parts.robot_colliders,
+            adjacent_links,
+            self_contacts,
             fixtures,
             cubes,
             body_names,

@@ -17,7 +17,53 @@ pub struct RobotTableContact {
     pub table: String,
 }
 
+/// Two of the robot's own links with contact points between them in the last step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SelfContact {
+    /// The first link (URDF name, after fixed links were merged).
+    pub a: String,
+    /// The second link.
+    pub b: String,
+    /// The solver's contact points between them (speculative ones included: rapier makes
+    /// them for colliders within its prediction distance, before they touch).
+    pub points: usize,
+    /// The sum of their normal impulses over dt, N (0 while they only approach).
+    pub force_n: f64,
+    /// Their colliders' distance now, m (0 when they overlap).
+    pub distance_m: f64,
+}
+
 impl Cell {
+    /// Every pair of the robot's own links with contact points in the last step, touching or
+    /// not yet ([`SelfContact`]): what the self-contacts cost the solver, and a check that an
+    /// ordinary run keeps the arm off itself.
+    pub fn self_contacts(&self) -> Vec<SelfContact> {
+        let dt = self.dt_s();
+        let part = |c: ColliderHandle| self.robot_parts.iter().find(|p| p.collider == c);
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs() {
+            let (Some(a), Some(b)) = (part(pair.collider1), part(pair.collider2)) else {
+                continue;
+            };
+            let points: usize = pair
+                .manifolds()
+                .iter()
+                .map(|m| m.data.solver_contacts.len())
+                .sum();
+            if points == 0 {
+                continue;
+            }
+            out.push(SelfContact {
+                a: a.link.clone(),
+                b: b.link.clone(),
+                points,
+                force_n: f64::from(pair.total_impulse_magnitude()) / dt,
+                distance_m: self.pair_distance_m(pair),
+            });
+        }
+        out
+    }
+
     /// Normal contact force between the pads and the cubes, per finger, N (the solver's
     /// contact impulses divided by dt): left, right for the RG2.
     pub fn pad_forces_n(&self) -> Vec<f64> {

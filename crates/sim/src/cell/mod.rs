@@ -33,7 +33,7 @@ use scene::{Scene, ValidScene};
 use crate::SimError;
 
 pub use build::BuildOrder;
-pub use contacts::RobotTableContact;
+pub use contacts::{RobotTableContact, SelfContact};
 pub use friction::ROBOT_FRICTION;
 
 /// The name of the arm's flange frame (ROS-Industrial: z out of the flange).
@@ -65,11 +65,14 @@ pub struct Cell {
     step: u64,
     arm: arm::Arm,
     gripper: gripper::Gripper,
-    /// Every robot collider but the fixed base's, for [`Cell::robot_shapes`] and the contact
-    /// forces on the robot.
+    /// Every robot collider, for [`Cell::robot_shapes`] and the contact forces on the robot.
     robot_parts: Vec<robot::RobotCollider>,
     /// The robot's colliders other than the pads.
     robot_colliders: Vec<ColliderHandle>,
+    /// The links joined by a movable joint (parent, child), after fixed links were merged.
+    adjacent_links: Vec<(String, String)>,
+    /// The pairs of links that collide with each other in the physics.
+    self_contacts: Vec<(String, String)>,
     /// The floor and the tables.
     fixtures: Vec<build::Fixture>,
     /// The cubes, in scene order.

@@ -68,8 +68,9 @@ impl Cell {
     /// The robot's collision shapes as a planner needs them: each on the frame of `model` it
     /// rides on (measured now, from the simulated bodies and `model`'s forward kinematics at
     /// the current joint positions, so `model` must be the DH model of the simulated arm),
-    /// with the fingers placed at `gripper_width_m`. Meshes are given as their convex hulls.
-    /// The fixed base is left out: no motion changes what it touches.
+    /// with the fingers placed at `gripper_width_m`, the fixed base's on frame 0. Meshes are
+    /// given as their convex hulls. With them, the links a joint joins (for the planner's
+    /// allowed-collision matrix).
     pub fn robot_shapes(
         &self,
         model: &kinematics::UrModel,
@@ -113,7 +114,17 @@ impl Cell {
         geometry::RobotShapes {
             parts,
             gripper_width_m,
+            adjacent: self.adjacent_links.clone(),
         }
+    }
+
+    /// The pairs of robot links that collide with each other in the physics: every pair of
+    /// links with colliders but those a joint joins and those both of the hand (the body the
+    /// gripper is bolted to and the links its joints move: their contacts are the gripper's
+    /// own mechanism). A touch between them is a contact like any other
+    /// ([`Cell::contacts`]).
+    pub fn self_contact_pairs(&self) -> &[(String, String)] {
+        &self.self_contacts
     }
 
     /// The awake bodies in the order rapier's solver visits them (display names: `link

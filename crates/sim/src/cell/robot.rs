@@ -19,8 +19,12 @@ use crate::convert::pose_from_iso;
 use crate::description::{DEFAULT_LINK_MASS_KG, Description};
 use crate::linkage::LinkMotion;
 
-/// The collision group of every robot collider (links and pads).
+/// The collision group of every robot collider (links and pads) until
+/// [`LoadedRobot::enable_self_contacts`] gives each link its own.
 const ROBOT_GROUP: Group = Group::GROUP_1;
+/// The one group no robot link is a member of: the rest of the world (member of every
+/// group) always meets the robot through it.
+const WORLD_ONLY_GROUP: Group = Group::GROUP_32;
 
 /// The principal inertia given to a link that has colliders but no mass, kg m^2: its default
 /// mass at a 1 cm radius of gyration (a massless link would make the mass matrix singular).
@@ -261,9 +265,10 @@ pub(super) struct LoadedRobot {
 fn loader_options(gravity_compensation: bool) -> UrdfLoaderOptions {
     UrdfLoaderOptions {
         make_roots_fixed: true,
-        // Robot colliders never touch each other (self-contacts are disabled on insertion):
-        // collision groups keep those pairs out of the broad phase altogether instead of
-        // letting the narrow phase create and filter them every step.
+        // Robot colliders do not touch each other until `enable_self_contacts` gives each
+        // link its own group: collision groups keep the pairs that may not touch out of the
+        // broad phase altogether instead of letting the narrow phase create and filter them
+        // every step.
         collider_blueprint: ColliderBuilder::default()
             .density(0.0)
             .friction(ROBOT_FRICTION as f32)
@@ -343,7 +348,10 @@ impl LoadedRobot {
             &mut world.bodies,
             &mut world.colliders,
             &mut world.multibody_joints,
-            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+            // Self-contacts stay enabled: the collision groups choose the pairs
+            // (`enable_self_contacts`), and the joints keep rapier's default of no contacts
+            // between the two links they join.
+            UrdfMultibodyOptions::empty(),
         );
         let joints = urdf_joints
             .into_iter()
@@ -538,9 +546,8 @@ impl LoadedRobot {
         sorted
     }
 
-    /// The planner's copy of the robot: which kinematic frame each collider rides on, and
-    /// how the gripper's links move with the driver. The fixed base is left out: no motion
-    /// changes what it touches.
+    /// The planner's copy of the robot: which kinematic frame each collider rides on (the
+    /// fixed base's on frame 0), and how the gripper's links move with the driver.
     pub fn planner_parts(
         &self,
         urdfs: &RobotUrdfs,
@@ -556,9 +563,6 @@ impl LoadedRobot {
                 .iter()
                 .filter(|j| arm_joint_names.contains(&j.name.as_str()))
                 .count();
-            if frame == 0 {
-                continue;
-            }
             for c in &link.handle.colliders {
                 parts.push(RobotCollider {
                     collider: c.handle,
@@ -571,5 +575,98 @@ impl LoadedRobot {
             }
         }
         parts
+    }
+}
+
+/// The hand's links: the body the gripper is bolted to and every link a gripper joint
+/// moves. Contacts among them are the gripper's own mechanism (the stroke's limits, fingers
+/// closed on nothing), not collisions.
+fn hand_links(robot: &LoadedRobot, urdfs: &RobotUrdfs) -> Vec<String> {
+    let mut hand: Vec<String> = urdfs.moving_links.clone();
+    if let Ok(tool0) = robot.frame(TOOL0_LINK)
+        && let Some(link) = robot.links.iter().find(|l| l.handle.body == tool0.body)
+    {
+        hand.push(link.name.clone());
+    }
+    hand
+}
+
+impl LoadedRobot {
+    /// The pairs of links (bodies, after fixed links were merged) joined by a movable joint:
+    /// (parent, child).
+    pub fn adjacent_links(&self) -> Vec<(String, String)> {
+        let body_link = |name: &str| -> Option<String> {
+            let body = self.frame(name).ok()?.body;
+            self.links
+                .iter()
+                .find(|l| l.handle.body == body)
+                .map(|l| l.name.clone())
+        };
+        self.description
+            .joints
+            .iter()
+            .filter(|j| j.joint_type != JointType::Fixed)
+            .filter_map(|j| Some((body_link(&j.parent.link)?, body_link(&j.child.link)?)))
+            .filter(|(a, b)| a != b)
+            .collect()
+    }
+
+    /// Lets the robot's links collide with each other as real links do: every pair of links
+    /// with colliders except those joined by a joint ([`LoadedRobot::adjacent_links`]) and
+    /// those both of the hand (the gripper's mechanism). Each link becomes a member of a
+    /// collision group of its own and meets the groups of the links it may touch, so the
+    /// other pairs never reach the narrow phase. A robot of more than 31 links with colliders
+    /// keeps no self-contacts (a warning says so).
+    pub fn enable_self_contacts(
+        &self,
+        world: &mut PhysicsWorld,
+        urdfs: &RobotUrdfs,
+        warnings: &mut Vec<String>,
+    ) -> Vec<(String, String)> {
+        let links: Vec<&RobotLink> = self
+            .links
+            .iter()
+            .filter(|l| !l.handle.colliders.is_empty())
+            .collect();
+        if links.len() > 31 {
+            warnings.push(format!(
+                "the robot has {} links with colliders, more than 31 collision groups: its links do not collide with each other",
+                links.len()
+            ));
+            return Vec::new();
+        }
+        let adjacent = self.adjacent_links();
+        let hand = hand_links(self, urdfs);
+        let joined = |a: &str, b: &str| {
+            adjacent
+                .iter()
+                .any(|(x, y)| (x == a && y == b) || (x == b && y == a))
+        };
+        let in_hand = |n: &str| hand.iter().any(|h| h == n);
+        let bit = |k: usize| Group::from_bits_truncate(1u32 << k);
+        let robot_bits = (0..links.len()).fold(Group::empty(), |g, k| g | bit(k));
+        let mut pairs = Vec::new();
+        for (i, link) in links.iter().enumerate() {
+            let mut filter = Group::ALL.difference(robot_bits) | WORLD_ONLY_GROUP;
+            for (j, other) in links.iter().enumerate() {
+                let (a, b) = (link.name.as_str(), other.name.as_str());
+                if i != j && !joined(a, b) && !(in_hand(a) && in_hand(b)) {
+                    filter |= bit(j);
+                    if i < j {
+                        pairs.push((a.to_string(), b.to_string()));
+                    }
+                }
+            }
+            for c in &link.handle.colliders {
+                if let Some(collider) = world.colliders.get_mut(c.handle) {
+                    collider.set_collision_groups(InteractionGroups::new(
+                        bit(i),
+                        filter,
+                        InteractionTestMode::And,
+                    ));
+                }
+            }
+        }
+        pairs
     }
 }

@@ -1,0 +1,254 @@
+//! The swept check against the robot itself, on a stick-figure UR5 (capsules along its DH
+//! links, a box for the gripper, two finger boxes).
+
+use std::sync::Arc;
+
+use geometry::{PairRule, PartKind, RobotPart, RobotShapes, SelfCollision, Shape, Solid};
+use kinematics::UrModel;
+use nalgebra::{Isometry3, Point3};
+
+use super::*;
+
+const NAMES: [&str; 7] = [
+    "base_link",
+    "shoulder_link",
+    "upper_arm_link",
+    "forearm_link",
+    "wrist_1_link",
+    "wrist_2_link",
+    "wrist_3_link",
+];
+
+fn part(link: &str, kind: PartKind, frame: usize, pose: Isometry3<f64>, shape: Shape) -> RobotPart {
+    RobotPart {
+        link: link.to_string(),
+        kind,
+        frame,
+        frame_from_part: pose,
+        solid: Solid::new(&shape),
+    }
+}
+
+/// Each link a capsule from the previous DH frame's origin to its own (the base and the
+/// shoulder balls), the gripper a box on tool0, the fingers `width_m` apart.
+fn stick_ur5(model: &UrModel, width_m: f64) -> RobotShapes {
+    let f = model.base_from_dh_frames(&[0.0; 6]);
+    let radius = [0.07, 0.06, 0.05, 0.04, 0.04, 0.04, 0.04];
+    let mut parts = vec![
+        part(
+            NAMES[0],
+            PartKind::Link,
+            0,
+            Isometry3::identity(),
+            Shape::Ball { radius_m: 0.07 },
+        ),
+        part(
+            NAMES[1],
+            PartKind::Link,
+            1,
+            Isometry3::identity(),
+            Shape::Ball { radius_m: 0.06 },
+        ),
+    ];
+    for i in 2..=6 {
+        let a = f[i].inverse() * Point3::from(f[i - 1].translation.vector);
+        parts.push(part(
+            NAMES[i],
+            PartKind::Link,
+            i,
+            Isometry3::identity(),
+            Shape::Capsule {
+                a_m: a.coords.into(),
+                b_m: [0.0; 3],
+                radius_m: radius[i],
+            },
+        ));
+    }
+    parts.push(part(
+        NAMES[6],
+        PartKind::Link,
+        6,
+        Isometry3::translation(0.0, 0.0, 0.08),
+        Shape::Cuboid {
+            half_extents_m: [0.02, 0.04, 0.06],
+        },
+    ));
+    for (name, side) in [("left_finger", 1.0), ("right_finger", -1.0)] {
+        parts.push(part(
+            name,
+            PartKind::Finger,
+            6,
+            Isometry3::translation(0.0, side * (width_m / 2.0 + 0.005), 0.18),
+            Shape::Cuboid {
+                half_extents_m: [0.01, 0.005, 0.02],
+            },
+        ));
+    }
+    let mut adjacent: Vec<(String, String)> = NAMES
+        .windows(2)
+        .map(|w| (w[0].to_string(), w[1].to_string()))
+        .collect();
+    adjacent.push((NAMES[6].into(), "left_finger".into()));
+    adjacent.push((NAMES[6].into(), "right_finger".into()));
+    RobotShapes {
+        parts,
+        gripper_width_m: width_m,
+        adjacent,
+    }
+}
+
+const HOME: Joints = [0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0];
+use std::f64::consts::FRAC_PI_2;
+
+fn geometry_of(model: &UrModel) -> RobotGeometry {
+    let variants = [stick_ur5(model, 0.08), stick_ur5(model, 0.05)];
+    let acm = self_collision(model, &variants, 0.05, &HOME);
+    RobotGeometry {
+        shapes: variants[0].clone(),
+        self_collision: Arc::new(acm),
+    }
+}
+
+fn check(model: &UrModel, robot: &RobotGeometry, path: &[Joints]) -> Result<Clear, Blocked> {
+    let world = World::default();
+    let checker = Checker {
+        model,
+        world_from_base: Isometry3::identity(),
+        world: &world,
+    };
+    checker.check(path, robot, None, &Allowed::default(), 0.01)
+}
+
+#[test]
+fn the_matrix_follows_the_tree_and_the_samples() {
+    let model = UrModel::ur5();
+    let robot = geometry_of(&model);
+    let acm = &robot.self_collision;
+    assert_eq!(
+        acm.rule("upper_arm_link", "forearm_link"),
+        Some(PairRule::Adjacent)
+    );
+    assert_eq!(
+        acm.rule("wrist_3_link", "left_finger"),
+        Some(PairRule::Adjacent)
+    );
+    // Two fingers 5 cm apart or more: their distance is the gripper's alone.
+    assert_eq!(
+        acm.rule("left_finger", "right_finger"),
+        Some(PairRule::Never)
+    );
+    assert_eq!(
+        acm.rule("held cube", "left_finger"),
+        Some(PairRule::Adjacent)
+    );
+    // The folds: the wrist onto the shoulder, the hand onto the base.
+    assert!(acm.checks("wrist_1_link", "shoulder_link"));
+    assert!(acm.checks("wrist_3_link", "base_link"));
+    assert!(acm.checks("held cube", "upper_arm_link"));
+    // The same seed, the same matrix.
+    assert_eq!(
+        *acm.as_ref(),
+        geometry_of(&model).self_collision.as_ref().clone()
+    );
+}
+
+#[test]
+fn folding_the_elbow_into_the_arm_is_refused_naming_both_links() {
+    let model = UrModel::ur5();
+    let robot = geometry_of(&model);
+    let mut folded = HOME;
+    folded[2] = 3.0;
+    let blocked = check(&model, &robot, &[HOME, folded]).expect_err("the fold is refused");
+    let links = |s: &str| NAMES.contains(&s);
+    assert!(links(&blocked.part), "{blocked}");
+    assert!(
+        matches!(&blocked.body, BodyRef::Link { link, .. } if links(link)),
+        "{blocked}"
+    );
+    assert!(blocked.at_fraction > 0.3, "{blocked}");
+    let text = blocked.to_string();
+    assert!(
+        text.contains(" would hit ") || text.contains(" would pass "),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_same_fold_passes_when_the_matrix_allows_every_pair() {
+    // The red case of the test above: the refusal comes from the matrix's checked pairs.
+    let model = UrModel::ur5();
+    let mut robot = geometry_of(&model);
+    let mut allow_all: SelfCollision = robot.self_collision.as_ref().clone();
+    for p in &mut allow_all.pairs {
+        p.rule = PairRule::Never;
+    }
+    robot.self_collision = Arc::new(allow_all);
+    let mut folded = HOME;
+    folded[2] = 3.0;
+    assert!(check(&model, &robot, &[HOME, folded]).is_ok());
+}
+
+#[test]
+fn ordinary_moves_stay_clear_of_the_arm_itself() {
+    let model = UrModel::ur5();
+    let robot = geometry_of(&model);
+    let reach = [0.3, -1.2, 1.4, -1.8, -FRAC_PI_2, 0.4];
+    let turn = [2.5, -1.9, 1.9, -1.6, -FRAC_PI_2, -0.4];
+    let clear = check(&model, &robot, &[HOME, reach, turn, HOME]).expect("clear");
+    assert!(clear.min_distance_m >= 0.01, "{clear:?}");
+}
+
+#[test]
+fn a_held_cube_swung_into_the_shoulder_is_refused() {
+    let mut model = UrModel::ur5();
+    model.tool0_from_tcp = Isometry3::translation(0.0, 0.0, 0.19);
+    let robot = geometry_of(&model);
+    let world = World::default();
+    let checker = Checker {
+        model: &model,
+        world_from_base: Isometry3::identity(),
+        world: &world,
+    };
+    let carried = Carried {
+        name: "red".into(),
+        tcp_from_cube: Isometry3::identity(),
+        solid: Solid::new(&cube_shape(0.05)),
+    };
+    // The elbow folds and the wrist turns the hand back over the shoulder.
+    let folded = [0.0, -FRAC_PI_2, 2.4, -1.0, -2.0, 0.0];
+    let blocked = checker
+        .check(
+            &[HOME, folded],
+            &robot,
+            Some(&carried),
+            &Allowed::default(),
+            0.01,
+        )
+        .expect_err("the cube hits the arm");
+    assert_eq!(blocked.part, "the held cube red", "{blocked}");
+    assert!(matches!(&blocked.body, BodyRef::Link { link, .. } if link == "shoulder_link"));
+    // The red case: with the matrix allowing the cube everything, the cube is not what the
+    // check names.
+    let mut allow_cube: SelfCollision = robot.self_collision.as_ref().clone();
+    for p in allow_cube
+        .pairs
+        .iter_mut()
+        .filter(|p| p.b == geometry::HELD_CUBE)
+    {
+        p.rule = PairRule::Never;
+    }
+    let robot = RobotGeometry {
+        self_collision: Arc::new(allow_cube),
+        ..robot
+    };
+    let other = checker.check(
+        &[HOME, folded],
+        &robot,
+        Some(&carried),
+        &Allowed::default(),
+        0.01,
+    );
+    if let Err(b) = &other {
+        assert!(!b.part.contains("held cube"), "{b}");
+    }
+}
