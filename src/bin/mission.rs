@@ -182,6 +182,7 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
     let scene = load_scene(args)?;
     let scene = runner::perturbed(&scene, args.seed)?;
     let mut all = true;
+    let mut printed_matrix = false;
     let mut out = std::io::stdout().lock();
     for mission in &scene.missions {
         if !args.missions.is_empty() && !args.missions.contains(&mission.name) {
@@ -190,6 +191,11 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
         let mut cell = sim::Cell::new(&scene)?;
         let model = cellrun::controller_model(&scene, &cell)?;
         let options = runner::RunOptions { seed: args.seed };
+        if !printed_matrix {
+            let acm = cellrun::self_collision(&scene, &cell, &model);
+            let _ = write!(out, "{}", cellrun::text::self_collision_text(&acm));
+            printed_matrix = true;
+        }
         let _ = writeln!(out, "mission {}:", mission.name);
         let planned = runner::plan_mission(&mut cell, &scene, mission, &model, &options)?;
         all &= planned.is_ok();

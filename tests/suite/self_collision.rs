@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use control::{ArmCommand, BodyRef, Plant};
-use geometry::{PairRule, SelfCollision, SelfCollisionInput};
+use geometry::{PairRule, SelfCollision};
 use scene::{Scene, ValidScene};
 
 fn scene(sets: &[&str]) -> ValidScene {
@@ -15,34 +15,12 @@ fn scene(sets: &[&str]) -> ValidScene {
     Scene::load(&path, &sets).expect("the scene loads")
 }
 
-/// The matrix of `scene`'s robot as the planner derives it (`runner::clearance::self_collision`):
-/// the shapes at the open width and at every cube's, the largest cube held at the TCP, a pair
-/// `never` when it keeps [`geometry::SELF_CLEARANCE_M`].
+/// The matrix of `scene`'s robot as the planner derives it, and how long that took, s.
 fn matrix(scene: &ValidScene) -> (SelfCollision, f64) {
     let cell = sim::Cell::new(scene).expect("the cell builds");
     let model = cellrun::controller_model(scene, &cell).expect("the model matches");
-    let mut variants = vec![cell.robot_shapes(&model, scene.gripper.open_width_m)];
-    for cube in scene.cubes.values() {
-        variants.push(cell.robot_shapes(&model, cube.size_m));
-    }
-    let largest = scene.cubes.values().map(|c| c.size_m).fold(0.0, f64::max);
-    let input = SelfCollisionInput {
-        variants: &variants,
-        held: Some((
-            model.tool0_from_tcp,
-            geometry::Solid::new(&geometry::Shape::Cuboid {
-                half_extents_m: [largest / 2.0; 3],
-            }),
-        )),
-        start_q: scene.robot.home_q_rad,
-        lower_rad: model.limits.lower_rad,
-        upper_rad: model.limits.upper_rad,
-        samples: geometry::DEFAULT_SAMPLES,
-        seed: geometry::DEFAULT_SEED,
-        never_m: geometry::SELF_CLEARANCE_M,
-    };
     let t0 = Instant::now();
-    let acm = SelfCollision::derive(&input, |q| model.base_from_dh_frames(q));
+    let acm = cellrun::self_collision(scene, &cell, &model);
     (acm, t0.elapsed().as_secs_f64())
 }
 

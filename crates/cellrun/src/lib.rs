@@ -364,3 +364,34 @@ impl Plant for Observed<'_> {
         Ok(())
     }
 }
+
+/// The robot's allowed-collision matrix as a mission's planner derives it on `cell` (freshly
+/// built, at the home pose): its shapes at the open width and at every cube's, the scene's
+/// largest cube held at the TCP, [`geometry::DEFAULT_SAMPLES`] configurations within
+/// `model`'s limits, a pair `never` when it keeps [`geometry::SELF_CLEARANCE_M`]
+/// (docs/self-collision.md). For `mission --plan` and the docs' check.
+pub fn self_collision(scene: &Scene, cell: &Cell, model: &UrModel) -> geometry::SelfCollision {
+    let mut variants = vec![cell.robot_shapes(model, scene.gripper.open_width_m)];
+    for cube in scene.cubes.values() {
+        variants.push(cell.robot_shapes(model, cube.size_m));
+    }
+    let largest = scene.cubes.values().map(|c| c.size_m).fold(0.0, f64::max);
+    let input = geometry::SelfCollisionInput {
+        variants: &variants,
+        held: (largest > 0.0).then(|| {
+            (
+                model.tool0_from_tcp,
+                geometry::Solid::new(&geometry::Shape::Cuboid {
+                    half_extents_m: [largest / 2.0; 3],
+                }),
+            )
+        }),
+        start_q: Plant::arm_q(cell),
+        lower_rad: model.limits.lower_rad,
+        upper_rad: model.limits.upper_rad,
+        samples: geometry::DEFAULT_SAMPLES,
+        seed: geometry::DEFAULT_SEED,
+        never_m: geometry::SELF_CLEARANCE_M,
+    };
+    geometry::SelfCollision::derive(&input, |q| model.base_from_dh_frames(q))
+}

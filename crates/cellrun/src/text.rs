@@ -137,3 +137,22 @@ pub fn plan_text(planned: &Result<Vec<TaskPlan>, Failure>) -> String {
     }
     out
 }
+
+/// The `self_collision` section of `mission --plan`: the matrix's counts, then every pair a
+/// planner checks and every pair it does not, with why.
+pub fn self_collision_text(acm: &geometry::SelfCollision) -> String {
+    let mut out = format!(
+        "self_collision: {} pairs from {} samples (never = {:.0} mm apart): {} adjacent, {} always, {} never, {} checked\n",
+        acm.pairs.len(),
+        acm.samples,
+        acm.never_m * 1e3,
+        acm.count(geometry::PairRule::Adjacent),
+        acm.count(geometry::PairRule::Always),
+        acm.count(geometry::PairRule::Never),
+        acm.count(geometry::PairRule::Checked)
+    );
+    for (rule, pairs) in acm.by_rule() {
+        let _ = writeln!(out, "  {}: {}", rule.as_str(), pairs.join(", "));
+    }
+    out
+}
