@@ -22,6 +22,7 @@ mod planning;
 mod random_scenes;
 mod replay_browser;
 mod robustness;
+mod self_collision;
 mod slurm;
 mod sweep;
 mod table_friction;

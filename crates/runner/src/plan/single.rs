@@ -11,7 +11,7 @@ use scene::Scene;
 use super::route::MoveSpec;
 use super::task_plan::Query;
 use super::{Phase, Planner};
-use crate::clearance::{RobotGeometry, World};
+use crate::clearance::World;
 
 /// A joint move planned on its own.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,9 +37,7 @@ pub fn plan_joint_move<P: Plant>(
     goal: &Joints,
     search_only: bool,
 ) -> Result<JointMovePlan, String> {
-    let open = plant
-        .robot_shapes(model, scene.gripper.open_width_m)
-        .map(|shapes| RobotGeometry { shapes });
+    let (open, _) = crate::execute::robot_geometry(plant, scene, model, start);
     let planner = Planner {
         model,
         scene,
