@@ -95,7 +95,7 @@ fn carry_midpoint(told: &ValidScene) -> [f64; 3] {
     )
     .expect("plans")
     .expect("the told cell has a plan");
-    let carry: Vec<&Segment> = plans[0]
+    let carry: Vec<&Segment> = plans.plans[0]
         .segments
         .iter()
         .filter(|s| s.phase == Phase::Carry && s.motion == Motion::Joint)

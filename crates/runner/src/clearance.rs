@@ -16,10 +16,10 @@
 //! clearance if smaller). Both parts of such a pair move, so a joint step closes their gap by
 //! at most twice the displacement bound: the advancement takes half the room for them.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
-use control::{BodyRef, Joints};
+use control::{BodyRef, Joints, Plant};
 use geometry::{
     HELD_CUBE, PairRule, PartKind, RobotPart, RobotShapes, SelfCollision, SelfCollisionInput,
     Shape, Solid,
@@ -148,6 +148,45 @@ pub(crate) fn cube_shape(size_m: f64) -> Shape {
 pub(crate) struct RobotGeometry {
     pub shapes: RobotShapes,
     pub self_collision: Arc<SelfCollision>,
+}
+
+/// The robot's shapes with the gripper open and at each cube's grasp width (by cube name),
+/// sharing the allowed-collision matrix derived from them once for the mission; `None` and
+/// nothing when the plant has no geometry.
+pub(crate) fn robot_geometry<P: Plant>(
+    plant: &P,
+    scene: &Scene,
+    model: &UrModel,
+    q: &Joints,
+) -> (Option<RobotGeometry>, BTreeMap<String, RobotGeometry>) {
+    let Some(open) = plant.robot_shapes(model, scene.gripper.open_width_m) else {
+        return (None, BTreeMap::new());
+    };
+    let closed: Vec<(String, RobotShapes)> = scene
+        .cubes
+        .iter()
+        .filter_map(|(name, cube)| Some((name.clone(), plant.robot_shapes(model, cube.size_m)?)))
+        .collect();
+    let mut variants = vec![open.clone()];
+    variants.extend(closed.iter().map(|(_, s)| s.clone()));
+    let largest = scene.cubes.values().map(|c| c.size_m).fold(0.0, f64::max);
+    let t0 = std::time::Instant::now();
+    let acm = Arc::new(self_collision(model, &variants, largest, q));
+    tracing::debug!(
+        pairs = acm.pairs.len(),
+        checked = acm.count(PairRule::Checked),
+        ms = t0.elapsed().as_secs_f64() * 1e3,
+        "allowed-collision matrix"
+    );
+    let geometry = |shapes| RobotGeometry {
+        shapes,
+        self_collision: Arc::clone(&acm),
+    };
+    let closed = closed
+        .into_iter()
+        .map(|(name, shapes)| (name, geometry(shapes)))
+        .collect();
+    (Some(geometry(open)), closed)
 }
 
 /// The allowed-collision matrix of the robot `variants` describe (its shapes at the open

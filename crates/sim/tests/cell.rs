@@ -482,33 +482,33 @@ fn a_grip_above_coulombs_bound_lifts_the_cube_and_one_below_drops_it() {
 }
 
 /// A joint driven past its URDF limit stops at the limit. (Limits are armed in rapier only
-/// near them, to save the solver their rows; this checks the arming keeps up.)
+/// near them, to save the solver their rows; this checks the arming keeps up.) The last
+/// wrist turns the flange about its own axis, so nothing of the arm meets anything on the
+/// way to its limit; the elbow would not do: its forearm meets the upper arm (a
+/// self-collision the physics models) at about 2.89 rad, before its limit at pi.
 #[test]
 fn a_joint_driven_past_its_limit_stops_at_it() {
-    // From the arm standing upright, so the forearm folds down beside the upper arm and the
-    // gripper hits nothing on its way to the limit (from the home pose it would slam into
-    // the front table at 1.5 kN, which is not what this test is about).
     let q_start = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
     let scene = default_scene(&[q_override(&q_start)]);
     let mut cell = Cell::new(&scene).expect("cell builds");
     let mut q = cell.arm_q();
-    let elbow = 2;
-    let limit = PI;
-    q[elbow] = limit + 0.3;
+    let joint = 5;
+    let limit = 2.0 * PI;
+    q[joint] = limit + 0.3;
     let mut peak = f64::MIN;
     for _ in 0..(6.0 / cell.dt_s()) as usize {
         cell.set_arm_targets(&q, &[0.0; 6]);
         cell.step().expect("stable step");
-        peak = peak.max(cell.arm_q()[elbow]);
+        peak = peak.max(cell.arm_q()[joint]);
     }
-    eprintln!("elbow peak {peak:.4} rad, limit {limit:.4} rad");
+    eprintln!("wrist_3 peak {peak:.4} rad, limit {limit:.4} rad");
     assert!(
         peak > limit - 0.01,
-        "the elbow never reached its limit: {peak}"
+        "wrist_3 never reached its limit: {peak}"
     );
     assert!(
         peak < limit + 0.01,
-        "the elbow went {:.4} rad past its limit",
+        "wrist_3 went {:.4} rad past its limit",
         peak - limit
     );
 }

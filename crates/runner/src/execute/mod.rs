@@ -4,7 +4,6 @@
 mod replan;
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::Arc;
 
 use control::{
     ArmCommand, BodyRef, CartesianMove, GraspState, GripperCommand, GripperMonitor,
@@ -15,14 +14,13 @@ use kinematics::{Joints, UrModel};
 use nalgebra::{Isometry3, Vector3};
 use scene::{Scene, Task};
 
-use crate::clearance::{RobotGeometry, self_collision};
+use crate::clearance::robot_geometry;
 use crate::failure::FailureKind;
 use crate::plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planner};
 use crate::report::{Failure, GraspReport, TaskReport, TaskStatus};
 use crate::support::{support_of, target_support};
 use crate::watch::{Finding, Held, Released, Watch};
 use crate::{MissionError, RunOptions};
-use geometry::RobotShapes;
 
 /// Time the fingers squeeze before the lift, so the grip is fully built, s.
 pub const GRIP_SETTLE_S: f64 = 0.3;
@@ -678,43 +676,4 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.disturbances(&*self.plant);
         Ok(())
     }
-}
-
-/// The robot's shapes with the gripper open and at each cube's grasp width (by cube name),
-/// sharing the allowed-collision matrix derived from them once for the mission; `None` and
-/// nothing when the plant has no geometry.
-pub(crate) fn robot_geometry<P: Plant>(
-    plant: &P,
-    scene: &Scene,
-    model: &UrModel,
-    q: &Joints,
-) -> (Option<RobotGeometry>, BTreeMap<String, RobotGeometry>) {
-    let Some(open) = plant.robot_shapes(model, scene.gripper.open_width_m) else {
-        return (None, BTreeMap::new());
-    };
-    let closed: Vec<(String, RobotShapes)> = scene
-        .cubes
-        .iter()
-        .filter_map(|(name, cube)| Some((name.clone(), plant.robot_shapes(model, cube.size_m)?)))
-        .collect();
-    let mut variants = vec![open.clone()];
-    variants.extend(closed.iter().map(|(_, s)| s.clone()));
-    let largest = scene.cubes.values().map(|c| c.size_m).fold(0.0, f64::max);
-    let t0 = std::time::Instant::now();
-    let acm = Arc::new(self_collision(model, &variants, largest, q));
-    tracing::debug!(
-        pairs = acm.pairs.len(),
-        checked = acm.count(geometry::PairRule::Checked),
-        ms = t0.elapsed().as_secs_f64() * 1e3,
-        "allowed-collision matrix"
-    );
-    let geometry = |shapes| RobotGeometry {
-        shapes,
-        self_collision: Arc::clone(&acm),
-    };
-    let closed = closed
-        .into_iter()
-        .map(|(name, shapes)| (name, geometry(shapes)))
-        .collect();
-    (Some(geometry(open)), closed)
 }

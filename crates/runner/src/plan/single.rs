@@ -37,7 +37,7 @@ pub fn plan_joint_move<P: Plant>(
     goal: &Joints,
     search_only: bool,
 ) -> Result<JointMovePlan, String> {
-    let (open, _) = crate::execute::robot_geometry(plant, scene, model, start);
+    let (open, _) = crate::clearance::robot_geometry(plant, scene, model, start);
     let planner = Planner {
         model,
         scene,
