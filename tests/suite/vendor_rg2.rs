@@ -86,10 +86,42 @@ fn the_default_missions_pass_with_the_vendor_rg2() {
                 m.name,
                 t.task
             );
-            // Gripped at its centre: the TCP offset is where the pads close.
+            // Gripped on its axis, its centre 2 mm beyond the TCP: at the TCP itself the
+            // inner knuckles, swung in by the close, would come within 2 mm of the cube's
+            // top edge, so the planner grips it that much deeper (`grasp_depth_m`; the
+            // project's RG2 grips at the centre).
             let at = Vector3::from(g.in_hand_at_grip_m);
-            assert!(at.norm() < 1e-3, "{} task {}: {g:?}", m.name, t.task);
+            assert!(at.xy().norm() < 1e-3, "{} task {}: {g:?}", m.name, t.task);
+            assert!(
+                (0.001..0.004).contains(&at.z),
+                "{} task {}: {g:?}",
+                m.name,
+                t.task
+            );
         }
+    }
+}
+
+/// Random scenes in the seed's cell with the vendor RG2: only its pads meet the cube. Seeds 4,
+/// 5 and 6 failed while the planner gripped every cube at the TCP (`right_inner_knuckle
+/// touched cube c1 with 0.4 N during the close`: the four-bar's knuckles swing in as it
+/// closes); the grasp depth from the gripper's geometry keeps them off.
+#[test]
+fn random_scenes_with_the_vendor_rg2_touch_the_cube_with_the_pads_only() {
+    let Some(urdf) = third_party(VENDOR_URDF) else {
+        return;
+    };
+    let base = default_with(&vendor_sets(&urdf, &[]));
+    let spec = scene::random::RandomSpec::default();
+    for seed in [4, 6] {
+        let s = scene::random::generate(&base, &spec, seed).expect("a scene");
+        let r = run_scene(&s, seed).expect("it runs");
+        assert_eq!(
+            r.verdict,
+            Verdict::Pass,
+            "seed {seed}: {:?}",
+            r.failure_kinds()
+        );
     }
 }
 

@@ -4,7 +4,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use control::{BodyRef, Joints};
-use geometry::Solid;
+use geometry::{PartKind, Solid};
 use nalgebra::Isometry3;
 
 use super::candidates::Candidate;
@@ -16,6 +16,14 @@ use crate::support::yaw_of;
 
 /// How many pick candidates are checked before a task is refused.
 const MAX_PICK_CANDIDATES: usize = 12;
+/// The room every part of the gripper but its pads keeps from the cube it grips, m.
+pub(crate) const GRASP_ROOM_M: f64 = 0.002;
+/// The grasp depth is searched in steps of this, m.
+const GRASP_DEPTH_STEP_M: f64 = 0.001;
+/// The cube's centre may sit at most this fraction of its edge beyond the TCP (the pads then
+/// still hold its upper part: with the TCP at the pads' centre, a pad shorter than the cube
+/// keeps its whole face on the cube).
+const MAX_GRASP_DEPTH_FRACTION: f64 = 0.3;
 
 /// A grasp to try: the IK solution above the cube, the grasp yaw, the grasp pose and the pose
 /// above it.
@@ -35,7 +43,9 @@ impl Planner<'_> {
         carry_z: f64,
     ) -> Result<PickPlan, PlanFailure> {
         let size = self.scene.cubes.get(cube).map_or(0.05, |c| c.size_m);
-        let (candidates, mut last_error) = self.pick_candidates(world_from_cube, q_now, carry_z);
+        let depth = self.grasp_depth_m(cube, size);
+        let (candidates, mut last_error) =
+            self.pick_candidates(world_from_cube, q_now, carry_z, depth);
         let carried = Carried {
             name: cube.to_string(),
             tcp_from_cube: Isometry3::identity(),
@@ -64,13 +74,60 @@ impl Planner<'_> {
         }))
     }
 
+    /// How far beyond the TCP (along the tool's z, out of the flange) the cube's centre is
+    /// gripped, m: 0 (the TCP at the cube's centre) unless a part of the closed gripper that
+    /// is not a pad (a knuckle of a four-bar finger, the gripper's body) would come within
+    /// [`GRASP_ROOM_M`] of the cube there; then the least depth, in steps of
+    /// [`GRASP_DEPTH_STEP_M`], that keeps them that far apart, at most
+    /// [`MAX_GRASP_DEPTH_FRACTION`] of the edge (past that, the depth with the most room).
+    /// The gripper's own geometry, at the grip's width, decides: only the pads meet the cube.
+    pub(crate) fn grasp_depth_m(&self, cube: &str, size_m: f64) -> f64 {
+        let Some(closed) = self.closed.get(cube) else {
+            return 0.0;
+        };
+        let solid = Solid::new(&cube_shape(size_m));
+        let tool0_from_tcp = self.model.tool0_from_tcp;
+        let room = |depth: f64| {
+            let tool0_from_cube = tool0_from_tcp * Isometry3::translation(0.0, 0.0, depth);
+            closed
+                .shapes
+                .parts
+                .iter()
+                .filter(|p| p.frame == 6 && p.kind == PartKind::Link)
+                .map(|p| {
+                    geometry::distance_at_least(
+                        &p.frame_from_part,
+                        &p.solid,
+                        &tool0_from_cube,
+                        &solid,
+                        GRASP_ROOM_M,
+                    )
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let steps = (MAX_GRASP_DEPTH_FRACTION * size_m / GRASP_DEPTH_STEP_M).floor() as usize;
+        let mut best = (0.0, f64::NEG_INFINITY);
+        for k in 0..=steps {
+            let depth = k as f64 * GRASP_DEPTH_STEP_M;
+            let r = room(depth);
+            if r >= GRASP_ROOM_M {
+                return depth;
+            }
+            if r > best.1 {
+                best = (depth, r);
+            }
+        }
+        best.0
+    }
+
     /// Every grasp to try, cheapest first, and the first pose above the cube that had no IK
-    /// solution.
+    /// solution. The TCP grips the cube `depth_m` above its centre ([`Self::grasp_depth_m`]).
     fn pick_candidates(
         &self,
         world_from_cube: &Isometry3<f64>,
         q_now: &Joints,
         carry_z: f64,
+        depth_m: f64,
     ) -> (Vec<PickCandidate>, Option<PlanFailure>) {
         let branch_now = self.branch_of(q_now);
         let cube_yaw = yaw_of(&world_from_cube.rotation);
@@ -78,7 +135,10 @@ impl Planner<'_> {
         let mut last_error: Option<PlanFailure> = None;
         for k in 0..4 {
             let yaw = cube_yaw + f64::from(k) * FRAC_PI_2;
-            let grasp = tcp_down(world_from_cube.translation.vector, yaw);
+            let grasp = tcp_down(
+                world_from_cube.translation.vector + nalgebra::Vector3::z() * depth_m,
+                yaw,
+            );
             let mut above = grasp;
             above.translation.vector.z = carry_z;
             let found = self.candidates(&above, q_now, branch_now);
