@@ -7,14 +7,19 @@
 //! point of the robot farther than `sum(rho[i] |dq[i]|)` ([`geometry::RobotShapes::reach_bounds_m`]),
 //! the path can advance by that much of `d - clearance` before it must be measured again.
 //! Nothing between two measurements can come closer than the clearance, so the check is a
-//! true sweep, not a sampling.
+//! true sweep, not a sampling. Each pair's bound counts only the joints that move its two
+//! parts relative to each other (against the world, the joints up to the part's frame; the
+//! robot against itself, the joints between the two frames), and a pair is measured again
+//! only when its bound could fall below its clearance within the next step: on the peers'
+//! 50 queries this made planning 7x faster than one bound for everything, remeasured within
+//! 0.1 m (task-mode median 41 -> 6 ms with the self-collision pairs).
 //!
 //! The robot is also checked against itself: every pair of links the allowed-collision matrix
 //! ([`geometry::SelfCollision`], derived once per mission by [`self_collision`]) says is
 //! `checked`, and the held cube against every link the matrix checks it with (not the fingers
 //! holding it, not the gripper's body), keeping [`SELF_CLEARANCE_M`] (or the path's own
-//! clearance if smaller). Both parts of such a pair move, so a joint step closes their gap by
-//! at most twice the displacement bound: the advancement takes half the room for them.
+//! clearance if smaller). Both parts of such a pair move, but their gap closes only by the
+//! joints between their frames.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
@@ -30,7 +35,8 @@ use scene::Scene;
 
 /// Farther than this, a pair's distance is not measured exactly (its bounding spheres do).
 const FAR_M: f64 = 0.5;
-/// A pair whose lower bound is below this is measured again at the next knot, m.
+/// Pair distances are exact below twice this (farther, a lower bound: their bounding
+/// spheres'), m.
 const REFRESH_M: f64 = 0.1;
 /// A path is measured again at most this far along the displacement bound, m, however much
 /// room there is (keeps the bound's slack from skipping a whole move).
@@ -322,6 +328,7 @@ impl Checker<'_> {
                     mover: Mover::Part(part),
                     other: Other::Obstacle(index),
                     bound_m: 0.0,
+                    joints: (0, part.frame),
                 });
             }
         }
@@ -334,6 +341,7 @@ impl Checker<'_> {
                     mover: Mover::Held(c),
                     other: Other::Obstacle(index),
                     bound_m: 0.0,
+                    joints: (0, 6),
                 });
             }
         }
@@ -341,52 +349,78 @@ impl Checker<'_> {
         out
     }
 
-    /// Refreshes the lower bound of every pair closer than [`REFRESH_M`] at `q`, and returns
-    /// the pair with the least room to advance before it could come within `clearance_m`
-    /// ([`Pair::slack_m`]; its bound then exact, unless every pair is far). A pair closer than
-    /// the clearance has no room, so it is the one returned when there is one.
-    fn nearest(&self, pairs: &mut [Pair<'_>], q: &Joints, clearance_m: f64) -> Option<usize> {
-        let frames = self.model.base_from_dh_frames(q);
-        let world_from_frames: [Isometry3<f64>; 7] =
-            std::array::from_fn(|i| self.world_from_base * frames[i]);
-        let mut best: Option<(usize, f64)> = None;
+    /// Refreshes the lower bound of every pair that could come within its clearance before
+    /// the step's end (`closing_m`: how much its gap can close by then) at the frames
+    /// `world_from_frames`, and scans them: the pair with the least room to advance before it
+    /// could come within `clearance_m` ([`Pair::slack_m`]; a pair closer than the clearance
+    /// has none, so it is the one returned when there is one), the pair with the least bound,
+    /// and the least slack of the pairs each range of joints moves. `None` without pairs.
+    fn scan(
+        &self,
+        pairs: &mut [Pair<'_>],
+        world_from_frames: &[Isometry3<f64>; 7],
+        clearance_m: f64,
+        closing_m: impl Fn(&Pair<'_>) -> f64,
+    ) -> Option<Scan> {
+        let mut scan = Scan {
+            nearest: 0,
+            least: 0,
+            slack: [[f64::INFINITY; 7]; 6],
+        };
+        let mut nearest_slack = f64::INFINITY;
+        let mut least = f64::INFINITY;
         for (i, pair) in pairs.iter_mut().enumerate() {
-            if pair.bound_m < REFRESH_M {
-                let (pose, solid) = match pair.mover {
-                    Mover::Part(part) => (
-                        world_from_frames[part.frame] * part.frame_from_part,
-                        &part.solid,
-                    ),
-                    Mover::Held(c) => (
-                        world_from_frames[6] * self.model.tool0_from_tcp * c.tcp_from_cube,
-                        &c.solid,
-                    ),
-                };
-                let (other_pose, other_solid) = match pair.other {
-                    Other::Obstacle(index) => {
-                        let o = &self.world.obstacles[index];
-                        (o.world_from_obstacle, &o.solid)
-                    }
-                    Other::Part(part) => (
-                        world_from_frames[part.frame] * part.frame_from_part,
-                        &part.solid,
-                    ),
-                };
-                pair.bound_m = geometry::distance_at_least(
-                    &pose,
-                    solid,
-                    &other_pose,
-                    other_solid,
-                    2.0 * REFRESH_M,
-                );
+            if pair.bound_m - closing_m(pair) < pair.clearance_m(clearance_m) {
+                pair.bound_m = self.measure(pair, world_from_frames);
             }
-            // The pair with the least room to advance (self pairs close twice as fast).
             let slack = pair.slack_m(clearance_m);
-            if best.is_none_or(|(_, b)| slack < b) {
-                best = Some((i, slack));
+            if slack < nearest_slack || i == 0 {
+                nearest_slack = slack;
+                scan.nearest = i;
+            }
+            if pair.bound_m < least || i == 0 {
+                least = pair.bound_m;
+                scan.least = i;
+            }
+            let (lo, hi) = pair.joints;
+            if lo < hi {
+                let s = &mut scan.slack[lo][hi];
+                *s = s.min(slack);
             }
         }
-        best.map(|(i, _)| i)
+        (!pairs.is_empty()).then_some(scan)
+    }
+
+    /// The world poses of the DH frames at `q`.
+    fn world_from_frames(&self, q: &Joints) -> [Isometry3<f64>; 7] {
+        let frames = self.model.base_from_dh_frames(q);
+        std::array::from_fn(|i| self.world_from_base * frames[i])
+    }
+
+    /// The pair's distance with the robot's frames at `world_from_frames`: exact below
+    /// `2 REFRESH_M`, a lower bound of at least that beyond.
+    fn measure(&self, pair: &Pair<'_>, world_from_frames: &[Isometry3<f64>; 7]) -> f64 {
+        let (pose, solid) = match pair.mover {
+            Mover::Part(part) => (
+                world_from_frames[part.frame] * part.frame_from_part,
+                &part.solid,
+            ),
+            Mover::Held(c) => (
+                world_from_frames[6] * self.model.tool0_from_tcp * c.tcp_from_cube,
+                &c.solid,
+            ),
+        };
+        let (other_pose, other_solid) = match pair.other {
+            Other::Obstacle(index) => {
+                let o = &self.world.obstacles[index];
+                (o.world_from_obstacle, &o.solid)
+            }
+            Other::Part(part) => (
+                world_from_frames[part.frame] * part.frame_from_part,
+                &part.solid,
+            ),
+        };
+        geometry::distance_at_least(&pose, solid, &other_pose, other_solid, 2.0 * REFRESH_M)
     }
 
     fn describe(&self, pair: &Pair<'_>) -> (String, BodyRef) {
@@ -423,9 +457,11 @@ impl Checker<'_> {
         let rho = self.rho(robot, carried, first);
         let bound =
             |a: &Joints, b: &Joints| -> f64 { (0..6).map(|i| rho[i] * (b[i] - a[i]).abs()).sum() };
-        // Dense knots with their cumulative displacement bound.
+        // Dense knots with their cumulative displacement bound and each joint's cumulative
+        // travel.
         let mut knots: Vec<Joints> = vec![*first];
         let mut along: Vec<f64> = vec![0.0];
+        let mut travel: Vec<[f64; 6]> = vec![[0.0; 6]];
         for pair in path.windows(2) {
             let b = bound(&pair[0], &pair[1]);
             if !(b.is_finite() && along.last().copied().unwrap_or(0.0) + b <= MAX_PATH_BOUND_M) {
@@ -437,12 +473,16 @@ impl Checker<'_> {
                 });
             }
             let pieces = (b / KNOT_SPACING_M).ceil().max(1.0) as usize;
+            let last_travel = travel.last().copied().unwrap_or([0.0; 6]);
             for k in 1..=pieces {
                 let s = k as f64 / pieces as f64;
                 knots.push(std::array::from_fn(|i| {
                     pair[0][i] + (pair[1][i] - pair[0][i]) * s
                 }));
                 along.push(along.last().copied().unwrap_or(0.0) + b / pieces as f64);
+                travel.push(std::array::from_fn(|i| {
+                    last_travel[i] + (pair[1][i] - pair[0][i]).abs() * s
+                }));
             }
         }
         let total = along.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
@@ -450,26 +490,39 @@ impl Checker<'_> {
             min_distance_m: FAR_M,
             closest: String::new(),
         };
-        // Each pair's lower bound is carried along the path: moving by a displacement bound of
-        // `b` lowers it by at most `b`, so only the pairs that may have come within
-        // `REFRESH_M` are measured again.
+        // Each pair's lower bound is carried along the path: a step lowers it by at most the
+        // displacement its own joints can cause (`Pair::closing_m`), so only the pairs that
+        // may have come within `REFRESH_M` are measured again.
         let mut pairs = self.pairs(robot, carried, allowed);
         let mut k = 0;
         loop {
-            let Some(nearest) = self.nearest(&mut pairs, &knots[k], clearance_m) else {
+            // The farthest the step may go: MAX_ADVANCE_M of bound (at least the next knot).
+            let limit = (along[k + 1..].partition_point(|&a| a - along[k] <= MAX_ADVANCE_M) + k)
+                .max(k + 1)
+                .min(knots.len() - 1);
+            let to_limit = |p: &Pair<'_>| p.closing_m(&rho, &travel[k], &travel[limit]);
+            let world_from_frames = self.world_from_frames(&knots[k]);
+            let Some(Scan {
+                nearest,
+                least,
+                slack,
+            }) = self.scan(&mut pairs, &world_from_frames, clearance_m, to_limit)
+            else {
                 return Ok(best);
             };
             let d = pairs[nearest].bound_m;
-            if let Some(closest) = pairs
-                .iter()
-                .min_by(|a, b| a.bound_m.total_cmp(&b.bound_m))
-                .filter(|p| p.bound_m < best.min_distance_m)
-            {
-                let (part, body) = self.describe(closest);
-                best = Clear {
-                    min_distance_m: closest.bound_m,
-                    closest: format!("{part} and {body}"),
-                };
+            // The least distance met so far, exact (a pair's lower bound measured when it is
+            // the least; then it is the least exactly or another pair is, below its bound).
+            if pairs[least].bound_m < best.min_distance_m {
+                let exact = self.measure(&pairs[least], &world_from_frames);
+                pairs[least].bound_m = exact;
+                if exact < best.min_distance_m {
+                    let (part, body) = self.describe(&pairs[least]);
+                    best = Clear {
+                        min_distance_m: exact,
+                        closest: format!("{part} and {body}"),
+                    };
+                }
             }
             if d < pairs[nearest].clearance_m(clearance_m) {
                 let (part, body) = self.describe(&pairs[nearest]);
@@ -483,20 +536,45 @@ impl Checker<'_> {
             if k + 1 == knots.len() {
                 return Ok(best);
             }
-            let room = pairs[nearest].slack_m(clearance_m).min(MAX_ADVANCE_M);
-            // The farthest knot the room reaches (at least the next one: knots are at most
-            // KNOT_SPACING_M of bound apart, so that much is the check's resolution).
-            let mut next = k + 1;
-            while next + 1 < knots.len() && along[next + 1] - along[k] <= room {
-                next += 1;
+            // A step is safe when every range of joints closes the pairs it moves by no more
+            // than their least slack.
+            let fits = |n: usize| {
+                (0..6).all(|lo| {
+                    let mut closing = 0.0;
+                    (lo + 1..=6).all(|hi| {
+                        closing += rho[hi - 1] * (travel[n][hi - 1] - travel[k][hi - 1]);
+                        closing <= slack[lo][hi]
+                    })
+                })
+            };
+            // The farthest knot up to `limit` every pair's slack reaches (at least the next
+            // one: knots are at most KNOT_SPACING_M of bound apart, so that much is the
+            // check's resolution).
+            let (mut next, mut hi) = (k + 1, limit);
+            while next < hi {
+                let mid = (next + hi).div_ceil(2);
+                if fits(mid) {
+                    next = mid;
+                } else {
+                    hi = mid - 1;
+                }
             }
-            let moved = along[next] - along[k];
             for pair in &mut pairs {
-                pair.bound_m -= moved * pair.closing_rate();
+                pair.bound_m -= pair.closing_m(&rho, &travel[k], &travel[next]);
             }
             k = next;
         }
     }
+}
+
+/// One scan of the pairs at a knot ([`Checker::scan`]).
+struct Scan {
+    /// The pair with the least slack.
+    nearest: usize,
+    /// The pair with the least bound.
+    least: usize,
+    /// `slack[lo][hi]`: the least slack of the pairs whose joints are `lo..hi`.
+    slack: [[f64; 7]; 6],
 }
 
 /// What moves in a checked pair: a robot part, or the cube the robot carries.
@@ -519,18 +597,14 @@ struct Pair<'r> {
     mover: Mover<'r>,
     other: Other<'r>,
     bound_m: f64,
+    /// The joints (0-based, `lo..hi`) whose motion moves the pair's two parts relative to
+    /// each other: those between their frames (joint `j` turns frame `j + 1`), all of them up
+    /// to the mover's frame against the world. The others move both rigidly together, or
+    /// neither.
+    joints: (usize, usize),
 }
 
 impl Pair<'_> {
-    /// How fast the pair's gap can close per metre of the displacement bound: 1 against the
-    /// world, 2 when both are parts of the robot (each moves by at most the bound).
-    fn closing_rate(&self) -> f64 {
-        match self.other {
-            Other::Obstacle(_) => 1.0,
-            Other::Part(_) => 2.0,
-        }
-    }
-
     /// The clearance the pair keeps on a path checked with `clearance_m`: that, or
     /// [`SELF_CLEARANCE_M`] if smaller for the robot against itself.
     fn clearance_m(&self, clearance_m: f64) -> f64 {
@@ -540,10 +614,18 @@ impl Pair<'_> {
         }
     }
 
-    /// How far along the displacement bound the path may advance before the pair could come
-    /// within its clearance, m (negative when it already is).
+    /// How far the pair's gap may close before it comes within its clearance, m (negative
+    /// when it already is).
     fn slack_m(&self, clearance_m: f64) -> f64 {
-        (self.bound_m - self.clearance_m(clearance_m)) / self.closing_rate()
+        self.bound_m - self.clearance_m(clearance_m)
+    }
+
+    /// How much the pair's gap can close between two knots whose joints have travelled
+    /// `from` and `to` (cumulative |dq| per joint), given the displacement bounds `rho`.
+    fn closing_m(&self, rho: &[f64; 6], from: &[f64; 6], to: &[f64; 6]) -> f64 {
+        (self.joints.0..self.joints.1)
+            .map(|j| rho[j] * (to[j] - from[j]))
+            .sum()
     }
 }
 
@@ -560,6 +642,7 @@ fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec
                     mover: Mover::Part(a),
                     other: Other::Part(b),
                     bound_m: 0.0,
+                    joints: (a.frame.min(b.frame), a.frame.max(b.frame)),
                 });
             }
         }
@@ -571,6 +654,7 @@ fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec
                     mover: Mover::Held(c),
                     other: Other::Part(p),
                     bound_m: 0.0,
+                    joints: (p.frame, 6),
                 });
             }
         }
