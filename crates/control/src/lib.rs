@@ -15,6 +15,9 @@
 //! the robot's DH `base` frame unless its name says otherwise; the caller converts
 //! `world -> base` with [`Plant::world_from_base`]. SI units and radians throughout.
 //!
+//! A held cube's inertial load is bounded by a uniform time scaling of the move that carries
+//! it ([`HeldLoad`], [`TimeScaled`]).
+//!
 //! Limitations: joint accelerations are bounded on joint moves but not separately on Cartesian
 //! moves (their joint speeds are); moves are rest-to-rest (no blending); the fake plant does not
 //! carry grasped cubes.
@@ -45,6 +48,7 @@ mod cartesian;
 mod error;
 pub mod fake;
 mod gripper;
+mod held_load;
 mod joint_move;
 mod perception;
 mod plant;
@@ -57,6 +61,10 @@ pub use error::PlanError;
 pub use gripper::{
     DEFAULT_GRIPPER_OPEN_FORCE_N, DEFAULT_GRIPPER_SPEED_M_S, GraspState, GripperCommand,
     GripperMonitor, GripperMonitorOptions, RG2_MAX_FORCE_N, RG2_MAX_WIDTH_M, RG2_MIN_FORCE_N,
+};
+pub use held_load::{
+    ACCEL_SAMPLE_S, GRIP_USAGE_LIMIT, HeldLoad, HeldTiming, MAX_HELD_SLOWDOWN, TimeScaled,
+    point_accelerations,
 };
 pub use joint_move::{
     DEFAULT_JOINT_ACCEL_RAD_S2, DEFAULT_JOINT_SPEED_RAD_S, JointMove, JointSample,
