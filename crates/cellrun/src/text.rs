@@ -44,7 +44,7 @@ pub fn report_table(report: &RunReport) -> String {
                 .collect();
             let _ = writeln!(
                 out,
-                "  task {} {}: grip {} N = {:.1}x Coulomb's {:.2} N; pad friction used at most {}; in the hand it moved {:.2} mm, {:.2}°",
+                "  task {} {}: grip {} N = {:.1}x Coulomb's {:.2} N; pad friction used at most {}; in the hand it moved {:.2} mm, {:.2}°; peak acceleration {:.2} m/s² (planned {:.2}{}{})",
                 t.task,
                 t.cube,
                 runner::short_number(g.force_n),
@@ -52,7 +52,19 @@ pub fn report_table(report: &RunReport) -> String {
                 g.coulomb_bound_n,
                 used.join(" / "),
                 g.in_hand_slip_m * 1e3,
-                g.in_hand_rotation_deg
+                g.in_hand_rotation_deg,
+                g.peak_accel_m_s2,
+                g.planned_peak_accel_m_s2,
+                if g.held_slowdown > 1.0 {
+                    format!(", moves slowed {:.2}x", g.held_slowdown)
+                } else {
+                    String::new()
+                },
+                if g.within_budget {
+                    ""
+                } else {
+                    ", over the grip's budget even at the slowest"
+                }
             );
         }
         for f in &m.failures {

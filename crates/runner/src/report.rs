@@ -76,6 +76,22 @@ pub struct GraspReport {
     pub in_hand_slip_m: f64,
     /// Largest rotation of the cube in the pad frame, deg.
     pub in_hand_rotation_deg: f64,
+    /// The largest load per kilogram `|a - g|` the held moves were timed to stay within,
+    /// m/s^2: `control::GRIP_USAGE_LIMIT * 2 mu F / m` (docs/planning.md).
+    pub load_budget_m_s2: f64,
+    /// The largest uniform time scaling applied to a held move (the lift, the carry, the
+    /// place descent) to keep within that budget: 1 is none, 2 twice as long.
+    pub held_slowdown: f64,
+    /// Whether every held move, as timed, kept within the budget (false: the weight alone, or
+    /// a move even at the slowest scaling, is over it, and physics judges the grip).
+    pub within_budget: bool,
+    /// The largest acceleration `|a|` of the cube's centre the held moves plan, as timed,
+    /// m/s^2 (from the arm's kinematics along the planned joint path).
+    pub planned_peak_accel_m_s2: f64,
+    /// The largest acceleration `|a|` the cube's centre had in the simulation from the grip
+    /// to the release, m/s^2: ground truth, its position differenced twice over
+    /// `watch::ACCEL_WINDOW_STEPS` steps.
+    pub peak_accel_m_s2: f64,
     /// The cube's centre in the pad frame (the TCP frame) when the grip was made, m.
     pub in_hand_at_grip_m: [f64; 3],
     /// The cube's centre in the pad frame when the release began (or the task stopped), m.

@@ -29,6 +29,11 @@ pub const RELEASE_FALL_TOLERANCE_M: f64 = 0.005;
 /// geometric query puts the two bodies this close: the solver also pushes on pairs a few
 /// millimetres apart (speculative contacts, stale contact points), which are not touches, m.
 pub const TOUCH_DISTANCE_M: f64 = 0.001;
+/// The held cube's measured acceleration is its centre's position differenced twice over
+/// this many steps (at 120 Hz, 25 ms): one step's second difference of a body in contact is
+/// dominated by the solver's micrometre corrections (1 um / dt^2 is 0.14 m/s^2), which are
+/// not a load the pads carry for long.
+pub const ACCEL_WINDOW_STEPS: usize = 3;
 /// Friction utilisation is measured only while a pad presses with at least this fraction of
 /// the commanded grip force (the ratio means nothing while the contact builds up).
 const UTILISATION_MIN_LOAD: f64 = 0.1;
@@ -52,6 +57,9 @@ pub(crate) struct Held {
     /// Its mass as the scene gives it (the payload the arm's model expects).
     pub mass_kg: f64,
     pub grasp: GraspReport,
+    /// Its centre's last positions in the world (ground truth), newest last, for the
+    /// measured acceleration: `2 ACCEL_WINDOW_STEPS + 1` at most.
+    pub recent_m: Vec<Vector3<f64>>,
 }
 
 /// A cube just released, watched until it rests.
@@ -354,6 +362,7 @@ impl Watch {
             .rotation
             .angle_to(&tcp_from_cube.rotation);
         held.grasp.in_hand_slip_m = held.grasp.in_hand_slip_m.max(moved);
+        measure_accel(held, world_from_cube.translation.vector, plant.dt_s());
         held.grasp.in_hand_at_release_m = tcp_from_cube.translation.vector.into();
         held.grasp.in_hand_rotation_deg = held.grasp.in_hand_rotation_deg.max(turned.to_degrees());
         update_utilisation(
@@ -444,6 +453,25 @@ fn cube_name(body: &BodyRef) -> Option<String> {
     match body {
         BodyRef::Cube(name) => Some(name.clone()),
         _ => None,
+    }
+}
+
+/// Adds the held cube's centre `p` to its recent positions and raises the peak acceleration
+/// by the second difference over [`ACCEL_WINDOW_STEPS`] steps of `dt_s`.
+fn measure_accel(held: &mut Held, p: Vector3<f64>, dt_s: f64) {
+    let w = ACCEL_WINDOW_STEPS;
+    held.recent_m.push(p);
+    if held.recent_m.len() > 2 * w + 1 {
+        held.recent_m.remove(0);
+    }
+    if let [first, .., last] = held.recent_m[..]
+        && held.recent_m.len() == 2 * w + 1
+        && dt_s > 0.0
+    {
+        let mid = held.recent_m[w];
+        let h = w as f64 * dt_s;
+        let a = (last - mid * 2.0 + first) / (h * h);
+        held.grasp.peak_accel_m_s2 = held.grasp.peak_accel_m_s2.max(a.norm());
     }
 }
 

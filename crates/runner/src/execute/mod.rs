@@ -7,11 +7,11 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use control::{
     ArmCommand, BodyRef, CartesianMove, GraspState, GripperCommand, GripperMonitor,
-    GripperMonitorOptions, JointMove, JointSample, JointServo, JointSpeedLimits, Perception,
-    PerceptionOptions, Plant, PlantError, Trajectory,
+    GripperMonitorOptions, HeldLoad, JointMove, JointSample, JointServo, JointSpeedLimits,
+    Perception, PerceptionOptions, Plant, PlantError, TimeScaled, Trajectory, point_accelerations,
 };
 use kinematics::{Joints, UrModel};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use scene::{Scene, Task};
 
 use crate::clearance::robot_geometry;
@@ -62,6 +62,14 @@ impl Payload {
     }
 }
 
+/// The cube in the hand as the controller plans with it: what the pads hold, and its centre
+/// in the TCP frame as planned (perception's view at the grasp, never ground truth).
+#[derive(Debug, Clone, Copy)]
+struct HeldMove {
+    load: HeldLoad,
+    tcp_from_cube_m: Vector3<f64>,
+}
+
 /// A task stopped early: a failure to report, or an error that ends the run.
 pub(crate) enum Stop {
     Failed(Failure),
@@ -90,6 +98,8 @@ pub(crate) struct Exec<'a, P: Plant> {
     stopped: bool,
     /// The payload the servo feeds forward: the gripped cube's weight.
     payload: Payload,
+    /// The cube in the hand, whose load times every move until the release.
+    held_move: Option<HeldMove>,
     /// Failures seen that did not stop the task (a released cube that fell), for its end.
     pub pending: Vec<Failure>,
     /// What the current task's cube stood on when the task began (ground truth).
@@ -146,6 +156,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             watch: Watch::new(scene),
             stopped: false,
             payload: Payload::default(),
+            held_move: None,
             pending: Vec::new(),
             start_support: BodyRef::Floor,
             task_deadline_s: f64::INFINITY,
@@ -260,6 +271,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.task_cube = Some(name.to_string());
         self.watch.watched = self.cube_poses();
         self.watch.place_support = None;
+        self.held_move = None;
         self.start_support = support_of(self.scene, &self.watch.watched, name);
         let seen = self.observed_poses()?;
         let planned = self
@@ -279,7 +291,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         // From here the fingers may move the cube (they centre it between the pads).
         self.watch.watched.remove(name);
         self.close(name)?;
-        self.grip(name, report)?;
+        self.grip(name, &planned.pick.tcp_from_cube, report)?;
 
         // Lift, then re-measure the cube in the hand and re-plan the place with it.
         self.phase(Phase::Lift);
@@ -326,7 +338,12 @@ impl<'a, P: Plant> Exec<'a, P> {
     }
 
     /// The grip is made: the watch takes the cube's true pose in the hand as its reference.
-    fn grip(&mut self, name: &str, report: &mut TaskReport) -> Result<(), Stop> {
+    fn grip(
+        &mut self,
+        name: &str,
+        planned_tcp_from_cube: &Isometry3<f64>,
+        report: &mut TaskReport,
+    ) -> Result<(), Stop> {
         let q = self.plant.arm_q();
         let world_from_tcp = self.world_from_tcp(&q);
         let truth = self
@@ -358,6 +375,16 @@ impl<'a, P: Plant> Exec<'a, P> {
         let mu = self.scene.gripper.pad_friction;
         let bound = mass_kg * (g + CARTESIAN_ACCEL_M_S2) / (2.0 * mu);
         let force = self.scene.gripper.force_n;
+        let load = HeldLoad {
+            mass_kg,
+            grip_force_n: force,
+            pad_friction: mu,
+            gravity_m_s2: Vector3::from(self.scene.physics.gravity_m_s2),
+        };
+        self.held_move = Some(HeldMove {
+            load,
+            tcp_from_cube_m: planned_tcp_from_cube.translation.vector,
+        });
         self.watch.watched.remove(name);
         // A cube released earlier and gripped again is watched in the hand now.
         if self.watch.released.as_ref().is_some_and(|r| r.cube == name) {
@@ -380,9 +407,15 @@ impl<'a, P: Plant> Exec<'a, P> {
                 peak_friction_utilisation: Vec::new(),
                 in_hand_slip_m: 0.0,
                 in_hand_rotation_deg: 0.0,
+                load_budget_m_s2: load.load_budget_m_s2(),
+                held_slowdown: 1.0,
+                within_budget: true,
+                planned_peak_accel_m_s2: 0.0,
+                peak_accel_m_s2: 0.0,
                 in_hand_at_grip_m: tcp_from_cube.translation.vector.into(),
                 in_hand_at_release_m: tcp_from_cube.translation.vector.into(),
             },
+            recent_m: Vec::new(),
         });
         report.grasp = self.watch.held.as_ref().map(|h| h.grasp.clone());
         Ok(())
@@ -394,6 +427,7 @@ impl<'a, P: Plant> Exec<'a, P> {
             report.grasp = Some(held.grasp);
         }
         self.payload.target = 0.0;
+        self.held_move = None;
         let z = self.plant.cube_pose(name).map_or(0.0, |p| p.translation.z);
         self.watch.released = Some(Released {
             cube: name.to_string(),
@@ -426,7 +460,32 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.follow(line)
     }
 
+    /// Follows `traj`, slowed while a cube is held until its load keeps within the budget.
     fn follow(&mut self, traj: &dyn Trajectory) -> Result<(), Stop> {
+        let slowdown = self.held_slowdown(traj);
+        self.follow_timed(&TimeScaled::new(traj, slowdown))
+    }
+
+    /// The uniform time scaling that keeps the held cube's planned load within its budget
+    /// (1 with nothing held), noted in the grasp's figures.
+    fn held_slowdown(&mut self, traj: &dyn Trajectory) -> f64 {
+        let Some(held) = self.held_move else {
+            return 1.0;
+        };
+        let planner = &self.planner;
+        let point = |q: &Joints| planner.world_from_tcp(q) * Point3::from(held.tcp_from_cube_m);
+        let accels = point_accelerations(traj, &|q| point(q).coords);
+        let timing = held.load.timing(&accels);
+        if let Some(h) = self.watch.held.as_mut() {
+            let g = &mut h.grasp;
+            g.held_slowdown = g.held_slowdown.max(timing.slowdown);
+            g.within_budget &= timing.within_budget;
+            g.planned_peak_accel_m_s2 = g.planned_peak_accel_m_s2.max(timing.peak_accel_m_s2);
+        }
+        timing.slowdown
+    }
+
+    fn follow_timed(&mut self, traj: &dyn Trajectory) -> Result<(), Stop> {
         let start = self.plant.time_s();
         let duration = traj.duration_s();
         loop {

@@ -32,10 +32,16 @@ fn holding(phase: Phase) -> Watch {
             grip_width_m: 0.05,
             peak_friction_utilisation: Vec::new(),
             in_hand_slip_m: 0.0,
+            load_budget_m_s2: f64::INFINITY,
+            held_slowdown: 1.0,
+            within_budget: true,
+            planned_peak_accel_m_s2: 0.0,
+            peak_accel_m_s2: 0.0,
             in_hand_at_grip_m: [0.0; 3],
             in_hand_at_release_m: [0.0; 3],
             in_hand_rotation_deg: 0.0,
         },
+        recent_m: Vec::new(),
     });
     watch
 }
