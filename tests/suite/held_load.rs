@@ -1,0 +1,136 @@
+//! The held cube's load (issue 22, item 9): every move with a cube in the hand is timed so
+//! that `m |a - g|` stays within `GRIP_USAGE_LIMIT * 2 mu F`, and the report gives the planned
+//! and the measured peak acceleration of the cube.
+//!
+//! The issue's two failing runs, the UR10e's random seed 5 and the `wide` preset's seed 180,
+//! are here with what they showed: their held moves are within the budget as timed (seed 5's
+//! load is 58 % of its pads' friction, seed 180's lift is slowed 1.12x to 90 %), yet at the
+//! default solver setting (`physics.internal_pgs_iterations = 1`) the pads' forces are not
+//! converged and one pad slips (normals 11.7 N and 6.5 N at a 9.3 N grip, with the cube still
+//! in the hand). With the solver converged (4 and 8 sweeps) they pass and the pads use what the
+//! load says. Slowing the moves further does not help: seed 5 still slips with a lift at a
+//! fifth of its speed. The passes at the default setting are kept as ignored tests, open.
+
+use crate::common;
+use common::{repo, third_party};
+
+use cellrun::{RunReport, run_scene};
+use control::GRIP_USAGE_LIMIT;
+use runner::{GraspReport, Verdict};
+use scene::random::RandomSpec;
+use scene::{Scene, ValidScene};
+
+fn cell(sets: &[String]) -> ValidScene {
+    Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
+}
+
+/// The UR10e's random seed 5 in the seed's cell, with `extra` overrides; `None` without
+/// `../shared/third_party`.
+fn ur10e_seed_5(extra: &[&str]) -> Option<RunReport> {
+    let urdf = third_party("ur10e_ros2/ur10e.urdf")?;
+    let mut sets = vec![
+        format!("robot.urdf={:?}", urdf.display().to_string()),
+        "robot.model=\"ur10e\"".to_string(),
+    ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    let scene = scene::random::generate(&cell(&sets), &RandomSpec::default(), 5).expect("a scene");
+    Some(run_scene(&scene, 0).expect("it runs"))
+}
+
+/// The `wide` preset's seed 180, with `extra` overrides.
+fn wide_seed_180(extra: &[&str]) -> RunReport {
+    let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    let scene = scene::random::generate(&cell(&sets), &RandomSpec::wide(), 180).expect("a scene");
+    run_scene(&scene, 0).expect("it runs")
+}
+
+fn grasps(report: &RunReport) -> Vec<&GraspReport> {
+    report
+        .missions
+        .iter()
+        .flat_map(|m| &m.tasks)
+        .filter_map(|t| t.grasp.as_ref())
+        .collect()
+}
+
+fn assert_passes(report: &RunReport) {
+    for m in &report.missions {
+        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
+    }
+}
+
+/// Every grasp's held moves were timed within the budget, and the cube's measured peak
+/// acceleration is near the planned one (the solver adds a little).
+fn assert_within_budget(report: &RunReport) {
+    for g in grasps(report) {
+        assert!(g.within_budget, "{g:?}");
+        assert!(g.planned_peak_accel_m_s2 > 0.0, "{g:?}");
+        assert!(
+            g.peak_accel_m_s2 < 1.5 * g.planned_peak_accel_m_s2 + 0.2,
+            "measured against planned: {g:?}"
+        );
+    }
+}
+
+#[test]
+fn the_default_scene_plans_and_measures_the_held_cubes_acceleration_unslowed() {
+    let report = run_scene(&cell(&[]), 0).expect("it runs");
+    assert_passes(&report);
+    assert_within_budget(&report);
+    for g in grasps(&report) {
+        // 20 N at mu 0.8 on a 0.1 kg cube: a budget of 288 m/s^2, nothing slowed.
+        assert_eq!(g.held_slowdown, 1.0);
+        let budget = GRIP_USAGE_LIMIT * 2.0 * 0.8 * g.force_n / 0.1;
+        assert!((g.load_budget_m_s2 - budget).abs() < 1e-9, "{g:?}");
+        assert!(g.peak_accel_m_s2 > 0.4 && g.peak_accel_m_s2 < 1.0, "{g:?}");
+    }
+}
+
+#[test]
+fn the_ur10e_seed_5_is_within_its_grip_and_passes_with_the_solver_converged() {
+    let Some(report) = ur10e_seed_5(&["physics.internal_pgs_iterations=4"]) else {
+        return;
+    };
+    assert_passes(&report);
+    assert_within_budget(&report);
+    // The 9.3 N grip on c3 carries 10.3 m/s^2 of 17.9: 58 % of its friction, as measured.
+    for g in grasps(&report) {
+        let used = g.peak_friction_utilisation.iter().copied().fold(0.0, f64::max);
+        assert!(used < 0.7, "{g:?}");
+    }
+}
+
+#[test]
+#[ignore = "open: at internal_pgs_iterations = 1 the pads' normal forces split 11.7 / 6.5 N in \
+            the lift and c3 slips at 58 % of its planned load (not an inertial load)"]
+fn the_ur10e_seed_5_passes() {
+    let Some(report) = ur10e_seed_5(&[]) else {
+        return;
+    };
+    assert_passes(&report);
+}
+
+#[test]
+fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes_with_the_solver_converged() {
+    let report = wide_seed_180(&["physics.internal_pgs_iterations=8"]);
+    assert_passes(&report);
+    assert_within_budget(&report);
+    // Its 1.1x grips: the weight alone takes 86.5 % of the friction, the lift's 0.5 m/s^2 would
+    // take 91 %; played 1.12x slower it takes 90 %.
+    let slowed: Vec<f64> = grasps(&report)
+        .iter()
+        .filter(|g| g.force_margin < 1.2)
+        .map(|g| g.held_slowdown)
+        .collect();
+    assert!(!slowed.is_empty());
+    for k in slowed {
+        assert!(k > 1.05 && k < 1.2, "{k}");
+    }
+}
+
+#[test]
+#[ignore = "open: at internal_pgs_iterations = 1 a 1.1x grip's pads (90 % of their friction \
+            as planned) reach 100 % and c2 slips in its third lift"]
+fn the_wide_seed_180_passes() {
+    assert_passes(&wide_seed_180(&[]));
+}
