@@ -95,7 +95,11 @@ fn the_ur10e_seed_5_is_within_its_grip_and_passes_with_the_solver_converged() {
     assert_within_budget(&report);
     // The 9.3 N grip on c3 carries 10.3 m/s^2 of 17.9: 58 % of its friction, as measured.
     for g in grasps(&report) {
-        let used = g.peak_friction_utilisation.iter().copied().fold(0.0, f64::max);
+        let used = g
+            .peak_friction_utilisation
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
         assert!(used < 0.7, "{g:?}");
     }
 }
