@@ -9,7 +9,8 @@
 //! converged and one pad slips (normals 11.7 N and 6.5 N at a 9.3 N grip, with the cube still
 //! in the hand). With the solver converged (4 and 8 sweeps) they pass and the pads use what the
 //! load says. Slowing the moves further does not help: seed 5 still slips with a lift at a
-//! fifth of its speed. The passes at the default setting are kept as ignored tests, open.
+//! fifth of its speed. At the default setting both still fail (`slip`): that is open, a
+//! matter of the solver's defaults (the performance issue's), listed in docs/planning.md.
 
 use crate::common;
 use common::{repo, third_party};
@@ -105,16 +106,6 @@ fn the_ur10e_seed_5_is_within_its_grip_and_passes_with_the_solver_converged() {
 }
 
 #[test]
-#[ignore = "open: at internal_pgs_iterations = 1 the pads' normal forces split 11.7 / 6.5 N in \
-            the lift and c3 slips at 58 % of its planned load (not an inertial load)"]
-fn the_ur10e_seed_5_passes() {
-    let Some(report) = ur10e_seed_5(&[]) else {
-        return;
-    };
-    assert_passes(&report);
-}
-
-#[test]
 fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes_with_the_solver_converged() {
     let report = wide_seed_180(&["physics.internal_pgs_iterations=8"]);
     assert_passes(&report);
@@ -130,11 +121,4 @@ fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes_with_the_solver_con
     for k in slowed {
         assert!(k > 1.05 && k < 1.2, "{k}");
     }
-}
-
-#[test]
-#[ignore = "open: at internal_pgs_iterations = 1 a 1.1x grip's pads (90 % of their friction \
-            as planned) reach 100 % and c2 slips in its third lift"]
-fn the_wide_seed_180_passes() {
-    assert_passes(&wide_seed_180(&[]));
 }

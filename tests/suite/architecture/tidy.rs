@@ -389,6 +389,40 @@ fn no_function_holds_more_than_120_lines() {
     );
 }
 
+/// The lines of `source` that put an `ignore` attribute on a test (`#[ignore]`,
+/// `#[ignore = "..."]`, or `ignore` inside `cfg_attr`), 1-based. Comments and string
+/// literals are not attributes: only code lines are read.
+pub fn ignore_attributes(source: &str) -> Vec<usize> {
+    source
+        .lines()
+        .enumerate()
+        .filter(|(_, line)| {
+            let code = line.trim_start();
+            code.starts_with("#[") && {
+                let inner = code
+                    .trim_start_matches("#[")
+                    .trim_start_matches("cfg_attr(");
+                inner.starts_with("ignore") || code.contains(", ignore")
+            }
+        })
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+/// No test is skipped: a test that is kept but never runs is one that cannot fail. An open
+/// problem is written down (docs, the note), not parked as an ignored test.
+#[test]
+fn no_test_is_ignored() {
+    let mut found = Vec::new();
+    for f in rust_files(repo()) {
+        let text = std::fs::read_to_string(&f).expect("readable source");
+        for line in ignore_attributes(&text) {
+            found.push(format!("{}:{line}", relative(&f)));
+        }
+    }
+    assert!(found.is_empty(), "ignored tests: {found:?}");
+}
+
 #[test]
 fn the_allowed_long_functions_still_exist() {
     for (file, name) in LONG_FN_ALLOWED {
@@ -456,6 +490,21 @@ fn modules(files: &[(&str, &str)]) -> Modules {
 /// parent's items and a parent's use of its children are not circles.
 #[test]
 fn the_tidy_checks_catch_a_violation() {
+    let ignored = [
+        "#[test]",
+        "#[ignore]",
+        "fn a() {}",
+        "#[test]",
+        "    #[ignore = \"open\"]",
+        "fn b() {}",
+        "#[cfg_attr(miri, ignore)]",
+        "fn c() {}",
+        "// #[ignore] in a comment",
+        "fn d() {}",
+    ]
+    .join("\n");
+    assert_eq!(ignore_attributes(&ignored), [2, 5, 7]);
+
     let body = "    let x = 1;\n".repeat(MAX_FN_LINES);
     let fns =
         functions(&format!("impl A {{\n    fn long() {{\n{body}    }}\n}}\n")).expect("parses");
