@@ -434,7 +434,7 @@ fn slipped(report: &RunReport) -> bool {
 }
 
 /// The grip is friction's, as with the project's RG2 (tests/suite/grasp.rs): 10 % above Coulomb's
-/// bound `m (g + a) / (2 mu)` the cube is carried; 10 % below it slips, at pad friction 0.3.
+/// bound `m (g + a) / (2 mu)` the cube is carried; 20 % below it slips, at pad friction 0.3.
 ///
 /// One difference is the linkage's, not the solver's: the pads swing on the knuckles' arc,
 /// moving away from the flange as they close (dz/dq = 26.8 mm/rad against dw/dq = 96.1 mm/rad
@@ -442,7 +442,9 @@ fn slipped(report: &RunReport) -> bool {
 /// towards closing. By virtual work each pad's normal force is then `F + r f`, with `f` the
 /// friction each pad carries and `r = 2 (dz/dq) / |dw/dq| = 0.56`, and the cube slips only
 /// below `(1 - mu r)` times Coulomb's bound: 0.83 at mu 0.3, where it is measured to slip at
-/// 0.9 and be carried at 1.1, but 0.33 at mu 1.2, where a 2 kg cube is carried at 0.6 of the
+/// 0.8 and be carried at 0.9 and 1.1 (0.9 slipped while lifts took the full 0.5 m/s^2; now a
+/// grip whose cube's weight alone is over its budget is lifted four times slower,
+/// `control::held_load`, and the linkage's tightening holds it), but 0.33 at mu 1.2, where a 2 kg cube is carried at 0.6 of the
 /// bound and slips at 0.3 (measured: carried 0.37 mm in the hand at 0.6, slipped at 0.4, 0.3
 /// and 0.2). The model's joints are frictionless, so the load back-drives the driver; whether
 /// a real RG2's gearing lets it is not known here (robot-facts.md does not say).
@@ -458,10 +460,10 @@ fn the_grip_holds_above_coulombs_bound_and_slips_below() {
     };
     for (mass, mu) in [(0.05, 0.3), (1.0, 0.3)] {
         let b = bound(mass, mu);
-        let below = segregation_at(&urdf, mass, mu, 0.9 * b);
+        let below = segregation_at(&urdf, mass, mu, 0.8 * b);
         assert!(
             slipped(&below),
-            "{mass} kg, mu {mu}: at 0.9 x {b:.2} N it should slip: {:?}",
+            "{mass} kg, mu {mu}: at 0.8 x {b:.2} N it should slip: {:?}",
             below.failure_kinds()
         );
         let above = segregation_at(&urdf, mass, mu, 1.1 * b);
