@@ -56,7 +56,7 @@ struct Row {
     /// Templates first: found, time s, method, length rad.
     task: (bool, f64, &'static str, f64),
     /// The search alone.
-    search: (bool, f64, f64),
+    search: (bool, f64, f64, usize, usize),
     straight: f64,
 }
 
@@ -162,13 +162,19 @@ fn run_query(
             Err(_) => (false, 0.0, "-", 0.0),
         },
         search: match &search {
-            Ok(p) => (true, p.query.wall_time_s, length(&p.waypoints_q)),
-            Err(_) => (false, 0.0, 0.0),
+            Ok(p) => (
+                true,
+                p.query.wall_time_s,
+                length(&p.waypoints_q),
+                p.query.samples,
+                p.query.nodes,
+            ),
+            Err(_) => (false, 0.0, 0.0, 0, 0),
         },
         straight,
     };
     println!(
-        "{id:<14} task: {:<11} {:>8.2} ms  length {:>5.2} rad (straight {:.2})   search only: {} {:>8.2} ms  length {:>5.2}{}",
+        "{id:<14} task: {:<11} {:>8.2} ms  length {:>5.2} rad (straight {:.2})   search only: {} {:>8.2} ms  length {:>5.2} ({} samples, {} nodes){}",
         if row.task.0 { row.task.2 } else { "FAILED" },
         row.task.1 * 1e3,
         row.task.3,
@@ -176,6 +182,8 @@ fn run_query(
         if row.search.0 { "ok" } else { "FAILED" },
         row.search.1 * 1e3,
         row.search.2,
+        row.search.3,
+        row.search.4,
         match (&task, &search) {
             (Err(e), _) | (_, Err(e)) => format!("\n    {e}"),
             _ => String::new(),

@@ -265,7 +265,7 @@ pub fn distance(
 }
 
 /// [`distance`] that may answer with a lower bound once that bound is at least `enough_m`
-/// (the distance of the bounding spheres): the exact distance whenever it is below
+/// (the distance of the bounding spheres, or of one's sphere to the other when it is a box): the exact distance whenever it is below
 /// `enough_m`, and a number at least `enough_m` otherwise. Planners ask for the nearest pair
 /// and skip the exact query of every pair already farther than the nearest so far.
 pub fn distance_at_least(
@@ -281,6 +281,17 @@ pub fn distance_at_least(
     if spheres >= enough_m {
         return spheres;
     }
+    // A box's bounding sphere is loose (a table's reaches far above its top): the other
+    // solid's sphere against the box itself is the tighter bound, and as cheap.
+    let boxed = sphere_to_box(world_from_b, b, &ca, a.sphere_radius_m).max(sphere_to_box(
+        world_from_a,
+        a,
+        &cb,
+        b.sphere_radius_m,
+    ));
+    if boxed >= enough_m {
+        return boxed;
+    }
     match parry3d::query::distance(
         &pose(world_from_a),
         a.compiled.as_ref(),
@@ -292,6 +303,27 @@ pub fn distance_at_least(
         // bounding spheres are the safe answer (never farther than the truth).
         Err(_) => spheres.max(0.0),
     }
+}
+
+/// A lower bound of the distance from the solid `b` at `world_from_b`, if it is a box, to a
+/// sphere at `center` of `radius_m` (anything inside that sphere is at least this far from
+/// the box); `f64::NEG_INFINITY` for other shapes.
+fn sphere_to_box(
+    world_from_b: &Isometry3<f64>,
+    b: &Solid,
+    center: &Point3<f64>,
+    radius_m: f64,
+) -> f64 {
+    let Shape::Cuboid { half_extents_m: h } = &b.shape else {
+        return f64::NEG_INFINITY;
+    };
+    let p = world_from_b.inverse_transform_point(center);
+    let outside = Vector3::new(
+        (p.x.abs() - h[0]).max(0.0),
+        (p.y.abs() - h[1]).max(0.0),
+        (p.z.abs() - h[2]).max(0.0),
+    );
+    outside.norm() - radius_m
 }
 
 /// Whether solid `a` at `world_from_a` and solid `b` at `world_from_b` are closer than
@@ -377,6 +409,44 @@ mod tests {
             &cube,
             0.011
         ));
+    }
+
+    #[test]
+    fn a_box_s_bound_is_never_beyond_the_distance_and_tighter_than_its_sphere() {
+        // A table-like slab and a small cylinder above it, turned and moved about: the
+        // bound the planner may take is never more than the exact distance.
+        let slab = Solid::new(&Shape::Cuboid {
+            half_extents_m: [0.2, 0.3, 0.35],
+        });
+        let link = Solid::new(&Shape::Cylinder {
+            radius_m: 0.04,
+            half_height_m: 0.06,
+        });
+        let slab_pose = Isometry3::new(Vector3::new(0.4, -0.1, 0.35), Vector3::z() * 0.7);
+        let mut tighter = 0;
+        for k in 0..200 {
+            let t = f64::from(k);
+            let p = Vector3::new(
+                0.4 + 0.9 * (t * 0.37).sin(),
+                -0.1 + 0.9 * (t * 0.23).cos(),
+                0.3 + 0.6 * (t * 0.11).sin().abs() + 0.4,
+            );
+            let link_pose = Isometry3::new(p, Vector3::new(t * 0.3, t * 0.2, t * 0.1));
+            let exact = distance(&link_pose, &link, &slab_pose, &slab);
+            let bound = distance_at_least(&link_pose, &link, &slab_pose, &slab, 0.05);
+            assert!(
+                bound <= exact + 1e-5,
+                "k {k}: bound {bound} beyond exact {exact}"
+            );
+            assert!(
+                exact < 0.05 || bound >= 0.05,
+                "k {k}: {bound} < 0.05 < {exact}"
+            );
+            if sphere_to_box(&slab_pose, &slab, &(link_pose * Point3::origin()), 0.0) > 0.0 {
+                tighter += 1;
+            }
+        }
+        assert!(tighter > 50, "{tighter}");
     }
 
     #[test]

@@ -250,6 +250,11 @@ pub(crate) struct Blocked {
     pub distance_m: f64,
     /// Fraction of the path (0 start, 1 end) where it happens.
     pub at_fraction: f64,
+    /// Fraction of the path from its start up to which every pair was verified to keep its
+    /// clearance (0 when the start itself is blocked): the last checked knot before
+    /// `at_fraction`. For a single straight segment it is also the fraction of the joint
+    /// change, so the configuration there is clear, and so is the motion to it.
+    pub clear_fraction: f64,
 }
 
 impl std::fmt::Display for Blocked {
@@ -455,36 +460,11 @@ impl Checker<'_> {
             });
         };
         let rho = self.rho(robot, carried, first);
-        let bound =
-            |a: &Joints, b: &Joints| -> f64 { (0..6).map(|i| rho[i] * (b[i] - a[i]).abs()).sum() };
-        // Dense knots with their cumulative displacement bound and each joint's cumulative
-        // travel.
-        let mut knots: Vec<Joints> = vec![*first];
-        let mut along: Vec<f64> = vec![0.0];
-        let mut travel: Vec<[f64; 6]> = vec![[0.0; 6]];
-        for pair in path.windows(2) {
-            let b = bound(&pair[0], &pair[1]);
-            if !(b.is_finite() && along.last().copied().unwrap_or(0.0) + b <= MAX_PATH_BOUND_M) {
-                return Err(Blocked {
-                    part: "the path".into(),
-                    body: BodyRef::Floor,
-                    distance_m: 0.0,
-                    at_fraction: 0.0,
-                });
-            }
-            let pieces = (b / KNOT_SPACING_M).ceil().max(1.0) as usize;
-            let last_travel = travel.last().copied().unwrap_or([0.0; 6]);
-            for k in 1..=pieces {
-                let s = k as f64 / pieces as f64;
-                knots.push(std::array::from_fn(|i| {
-                    pair[0][i] + (pair[1][i] - pair[0][i]) * s
-                }));
-                along.push(along.last().copied().unwrap_or(0.0) + b / pieces as f64);
-                travel.push(std::array::from_fn(|i| {
-                    last_travel[i] + (pair[1][i] - pair[0][i]).abs() * s
-                }));
-            }
-        }
+        let Knots {
+            q: knots,
+            along,
+            travel,
+        } = Knots::along(path, &rho)?;
         let total = along.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
         let mut best = Clear {
             min_distance_m: FAR_M,
@@ -495,6 +475,8 @@ impl Checker<'_> {
         // may have come within `REFRESH_M` are measured again.
         let mut pairs = self.pairs(robot, carried, allowed);
         let mut k = 0;
+        // The last knot every pair was verified clear at (none yet).
+        let mut clear_along = None;
         loop {
             // The farthest the step may go: MAX_ADVANCE_M of bound (at least the next knot).
             let limit = (along[k + 1..].partition_point(|&a| a - along[k] <= MAX_ADVANCE_M) + k)
@@ -531,8 +513,10 @@ impl Checker<'_> {
                     body,
                     distance_m: d,
                     at_fraction: along[k] / total,
+                    clear_fraction: clear_along.map_or(0.0, |a| a / total),
                 });
             }
+            clear_along = Some(along[k]);
             if k + 1 == knots.len() {
                 return Ok(best);
             }
@@ -564,6 +548,57 @@ impl Checker<'_> {
             }
             k = next;
         }
+    }
+}
+
+/// A path cut into dense knots, at most [`KNOT_SPACING_M`] of displacement bound apart.
+struct Knots {
+    /// The configurations, the path's first to its last.
+    q: Vec<Joints>,
+    /// The cumulative displacement bound at each knot, m.
+    along: Vec<f64>,
+    /// Each joint's cumulative travel (|dq| summed) at each knot, rad.
+    travel: Vec<[f64; 6]>,
+}
+
+impl Knots {
+    /// The knots of the polyline `path` (not empty) with the displacement bounds per radian
+    /// `rho`; a path whose bound is not finite or over [`MAX_PATH_BOUND_M`] is refused.
+    fn along(path: &[Joints], rho: &[f64; 6]) -> Result<Knots, Blocked> {
+        let bound =
+            |a: &Joints, b: &Joints| -> f64 { (0..6).map(|i| rho[i] * (b[i] - a[i]).abs()).sum() };
+        let mut knots: Vec<Joints> = vec![path[0]];
+        let mut along: Vec<f64> = vec![0.0];
+        let mut travel: Vec<[f64; 6]> = vec![[0.0; 6]];
+        for pair in path.windows(2) {
+            let b = bound(&pair[0], &pair[1]);
+            if !(b.is_finite() && along.last().copied().unwrap_or(0.0) + b <= MAX_PATH_BOUND_M) {
+                return Err(Blocked {
+                    part: "the path".into(),
+                    body: BodyRef::Floor,
+                    distance_m: 0.0,
+                    at_fraction: 0.0,
+                    clear_fraction: 0.0,
+                });
+            }
+            let pieces = (b / KNOT_SPACING_M).ceil().max(1.0) as usize;
+            let last_travel = travel.last().copied().unwrap_or([0.0; 6]);
+            for k in 1..=pieces {
+                let s = k as f64 / pieces as f64;
+                knots.push(std::array::from_fn(|i| {
+                    pair[0][i] + (pair[1][i] - pair[0][i]) * s
+                }));
+                along.push(along.last().copied().unwrap_or(0.0) + b / pieces as f64);
+                travel.push(std::array::from_fn(|i| {
+                    last_travel[i] + (pair[1][i] - pair[0][i]).abs() * s
+                }));
+            }
+        }
+        Ok(Knots {
+            q: knots,
+            along,
+            travel,
+        })
     }
 }
 

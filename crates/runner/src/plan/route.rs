@@ -80,6 +80,7 @@ impl Planner<'_> {
             body: control::BodyRef::Floor,
             distance_m: f64::INFINITY,
             at_fraction: 0.0,
+            clear_fraction: 0.0,
         };
         self.search(spec, a, b, &none, Instant::now())
     }

@@ -179,16 +179,22 @@ struct Search<'f, F> {
 
 impl<F: FnMut(&Joints, &Joints) -> Result<(), Blocked>> Search<'_, F> {
     fn free(&mut self, a: &Joints, b: &Joints) -> bool {
+        self.clear_to(a, b).is_ok()
+    }
+
+    /// Checks the edge `a` to `b`: clear, or the fraction of it verified clear from `a`.
+    fn clear_to(&mut self, a: &Joints, b: &Joints) -> Result<(), f64> {
         self.spent.edges += 1;
         match (self.edge)(a, b) {
-            Ok(()) => true,
+            Ok(()) => Ok(()),
             Err(blocked) => {
+                let clear = blocked.clear_fraction;
                 let same = |x: &Blocked| x.part == blocked.part && x.body == blocked.body;
                 match self.blocks.iter_mut().find(|(x, _)| same(x)) {
                     Some((_, n)) => *n += 1,
                     None => self.blocks.push((blocked, 1)),
                 }
-                false
+                Err(clear)
             }
         }
     }
@@ -209,12 +215,35 @@ impl<F: FnMut(&Joints, &Joints) -> Result<(), Blocked>> Search<'_, F> {
         }
     }
 
+    /// Grows `tree` straight toward `q` as far as it is clear, one node per [`STEP_RAD`] as
+    /// RRT-Connect's repeated extensions would, but with one edge check: the swept check says
+    /// how far along the edge it verified every clearance, so the nodes within that part need
+    /// no check of their own (each extension's check would measure every pair again).
     fn connect(&mut self, tree: &mut Tree, q: &Joints) -> Extend {
-        loop {
-            match self.extend(tree, q) {
-                Extend::Advanced => {}
-                other => return other,
-            }
+        let near = tree.nearest(q);
+        let from = tree.q[near];
+        let far = (0..6).map(|i| (q[i] - from[i]).abs()).fold(0.0, f64::max);
+        let (steps, reached) = match self.clear_to(&from, q) {
+            Ok(()) => ((far / STEP_RAD).ceil().max(1.0) as usize, true),
+            Err(clear) => ((clear * far / STEP_RAD).floor() as usize, false),
+        };
+        let mut parent = near;
+        for k in 1..=steps {
+            let q_k: Joints = if reached && k == steps {
+                *q
+            } else {
+                let s = k as f64 * STEP_RAD / far;
+                std::array::from_fn(|i| from[i] + (q[i] - from[i]) * s)
+            };
+            tree.q.push(q_k);
+            tree.parent.push(parent);
+            parent = tree.q.len() - 1;
+            self.spent.nodes += 1;
+        }
+        if reached {
+            Extend::Reached
+        } else {
+            Extend::Trapped
         }
     }
 
@@ -355,6 +384,7 @@ mod tests {
                     body: BodyRef::Floor,
                     distance_m: 0.0,
                     at_fraction: s,
+                    clear_fraction: (s - 0.01).max(0.0),
                 });
             }
         }

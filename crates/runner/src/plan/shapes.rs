@@ -51,6 +51,7 @@ impl Planner<'_> {
             body: BodyRef::Floor,
             distance_m: 0.0,
             at_fraction: 0.0,
+            clear_fraction: 0.0,
         }))
     }
 }
