@@ -157,7 +157,7 @@ impl Planner<'_> {
                 } else {
                     format!("the sample budget of {}", budget.max_samples)
                 };
-                let most = e.most_blocked.as_ref().map_or(String::new(), |(b, n)| {
+                let most = e.most_blocked.as_deref().map_or(String::new(), |(b, n)| {
                     format!("; most often blocked ({n} of {} edges): {b}", s.edges)
                 });
                 Err(PlanFailure {

@@ -58,7 +58,8 @@ pub(crate) struct Spent {
 pub(crate) struct NotFound {
     pub spent: Spent,
     /// The blocked edge whose (part, body) pair blocked most extensions, and how many.
-    pub most_blocked: Option<(Blocked, usize)>,
+    /// (Boxed: a `Blocked` is large, and the error travels by value.)
+    pub most_blocked: Option<Box<(Blocked, usize)>>,
 }
 
 /// A box of joint space to sample: the joint limits, narrowed around the query.
@@ -353,7 +354,12 @@ where
         }
         None => {
             search.spent.wall_time_s = search.started.elapsed().as_secs_f64();
-            let most_blocked = search.blocks.iter().max_by_key(|(_, n)| *n).cloned();
+            let most_blocked = search
+                .blocks
+                .iter()
+                .max_by_key(|(_, n)| *n)
+                .cloned()
+                .map(Box::new);
             Err(NotFound {
                 spent: search.spent,
                 most_blocked,
@@ -451,7 +457,7 @@ mod tests {
         let e = rrt_connect(&a, &b, &closed, budget, 7, wall).expect_err("no path");
         assert_eq!(e.spent.samples, 300);
         assert!(!e.spent.out_of_time);
-        let (blocked, n) = e.most_blocked.expect("blocked");
+        let (blocked, n) = *e.most_blocked.expect("blocked");
         assert_eq!(blocked.part, "link");
         assert!(n > 10);
     }
