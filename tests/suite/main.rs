@@ -14,6 +14,7 @@ mod docs;
 mod failure_kinds;
 mod grasp;
 mod grasp_order;
+mod heavy_stack;
 mod held_load;
 mod kin_cli;
 mod missions;

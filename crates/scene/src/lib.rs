@@ -149,6 +149,19 @@ section! {
         /// Projected Gauss-Seidel sweeps per solver substep (rapier's
         /// `num_internal_pgs_iterations`); default 1. Must be in 1..=100.
         pub internal_pgs_iterations: usize = 1 => ranged(1, MAX_PGS_ITERATIONS),
+        /// Projected Gauss-Seidel sweeps per substep while two cubes touch (a stack, or a cube
+        /// leaning on another) and no pad touches a cube; default 8. Must be in 1..=100.
+        ///
+        /// Why: one sweep does not converge a stack whose cubes' masses differ by 10-30x (a
+        /// 1.5 kg cube on a 0.07 kg one): the pair slid on the table at 2-6 mm/s after the
+        /// release, the `wide` random preset's commonest failure (12 of 500 scenes; 1 of
+        /// them left at 8 sweeps). rapier solves the whole world as one island while a
+        /// multibody (the arm) is in it, so more sweeps everywhere would also change the held
+        /// grips, where the project's friction figures were measured at one sweep and where
+        /// 8 substeps x 4 sweeps measured worse (more slips at 1.1x Coulomb): the extra sweeps
+        /// apply only while nothing is held. Set it to `internal_pgs_iterations` to turn it
+        /// off.
+        pub stack_pgs_iterations: usize = 8 => ranged(1, MAX_PGS_ITERATIONS),
         /// Whether friction is also solved in the biased pass of each substep (rapier's
         /// `friction_in_bias_pass`); default true (rapier's default is false).
         ///
@@ -189,6 +202,7 @@ section! {
         contact_natural_frequency_hz,
         contact_damping_ratio,
         gravity_m_s2,
+        stack_pgs_iterations,
     );
 }
 

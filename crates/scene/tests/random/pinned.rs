@@ -28,7 +28,15 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
             .into_scene();
         scene.source = None;
-        fnv1a(h, scene.to_toml_string_relative_to(&folder).as_bytes())
+        let text = scene.to_toml_string_relative_to(&folder);
+        // `physics.stack_pgs_iterations` came later, and every resolved scene writes it: the
+        // generator's own output is what is pinned, so that line is left out.
+        let text: String = text
+            .lines()
+            .filter(|l| !l.starts_with("stack_pgs_iterations"))
+            .flat_map(|l| [l, "\n"])
+            .collect();
+        fnv1a(h, text.as_bytes())
     })
 }
 

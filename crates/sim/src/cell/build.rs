@@ -323,6 +323,10 @@ impl Cell {
             frames,
             warnings,
             refused: None,
+            sweeps: super::Sweeps {
+                base: scene.physics.internal_pgs_iterations,
+                stack: scene.physics.stack_pgs_iterations,
+            },
         };
         cell.prepare_multibody(scene)?;
         Ok(cell)

@@ -62,6 +62,8 @@ struct RefusedCommand {
 pub struct Cell {
     world: PhysicsWorld,
     materials: friction::Materials,
+    /// The solver's sweeps per substep, by what is in contact ([`Cell::solver_sweeps`]).
+    sweeps: Sweeps,
     step: u64,
     arm: arm::Arm,
     gripper: gripper::Gripper,
@@ -90,6 +92,15 @@ fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
         element: body.to_string(),
         message: message.into(),
     }
+}
+
+/// The scene's two sweep counts ([`Cell::solver_sweeps`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Sweeps {
+    /// `physics.internal_pgs_iterations`.
+    pub base: usize,
+    /// `physics.stack_pgs_iterations`.
+    pub stack: usize,
 }
 
 impl Cell {
@@ -139,9 +150,30 @@ impl Cell {
         if let Some(anchors) = &mut self.materials.anchors {
             anchors.step = self.step;
         }
+        self.world
+            .integration_parameters
+            .num_internal_pgs_iterations = self.solver_sweeps();
         self.world.step_with_events(&self.materials, &());
         self.step += 1;
         self.check_state()
+    }
+
+    /// The projected Gauss-Seidel sweeps per substep for the next step, from the state:
+    /// `physics.stack_pgs_iterations` while two cubes touch and no pad touches a cube,
+    /// `physics.internal_pgs_iterations` otherwise (see the scene key's doc for why).
+    fn solver_sweeps(&self) -> usize {
+        let sweeps = self.sweeps;
+        if sweeps.stack == sweeps.base || !self.cubes_touching_pads().is_empty() {
+            return sweeps.base;
+        }
+        let np = &self.world.narrow_phase;
+        let stacked = self.cubes.iter().enumerate().any(|(i, a)| {
+            self.cubes[i + 1..].iter().any(|b| {
+                np.contact_pair(a.collider, b.collider)
+                    .is_some_and(|p| p.has_any_active_contact())
+            })
+        });
+        if stacked { sweeps.stack } else { sweeps.base }
     }
 
     fn check_state(&self) -> Result<(), SimError> {

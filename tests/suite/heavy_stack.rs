@@ -1,0 +1,36 @@
+//! A heavy cube on a light one (`physics.stack_pgs_iterations`): the `wide` preset's seed 36
+//! stacks a 1.91 kg cube on a 0.07 kg one. At one solver sweep per substep the pair slid on
+//! the table at 3.1 mm/s after the release (`not_settled`); with the stack's sweeps (the
+//! default 8, while two cubes touch and nothing is held) it settles where it was put.
+
+use crate::common::repo;
+
+use cellrun::{RunReport, run_scene};
+use runner::{FailureKind, Verdict};
+use scene::Scene;
+use scene::random::RandomSpec;
+
+fn seed_36(sets: &[&str]) -> RunReport {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let cell = Scene::load(&repo().join("scenes/default.toml"), &sets).expect("the scene loads");
+    let scene = scene::random::generate(&cell, &RandomSpec::wide(), 36).expect("a scene");
+    run_scene(&scene, 0).expect("it runs")
+}
+
+#[test]
+fn a_heavy_cube_on_a_light_one_settles_with_the_stack_sweeps() {
+    let report = seed_36(&[]);
+    for m in &report.missions {
+        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
+    }
+}
+
+#[test]
+fn with_one_sweep_the_same_stack_creeps_and_the_verdict_says_so() {
+    let report = seed_36(&["physics.stack_pgs_iterations=1"]);
+    assert!(
+        report.failure_kinds().contains(&FailureKind::NotSettled),
+        "{:?}",
+        report.failure_kinds()
+    );
+}
