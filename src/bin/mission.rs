@@ -241,6 +241,15 @@ fn bench(args: &Args, runs: usize) -> anyhow::Result<bool> {
             report.steps,
             report.dt_s
         );
+        let solver = report.solver;
+        println!(
+            "solver levels: {} free, {} contact, {} stack steps; {} substeps ({:.0} per simulated s)",
+            solver.free,
+            solver.contact,
+            solver.stack,
+            solver.substeps,
+            solver.substeps as f64 / report.sim_time_s
+        );
     }
     Ok(all_pass)
 }

@@ -140,6 +140,8 @@ pub struct RunReport {
     pub real_time_factor: f64,
     /// Physics steps over all missions.
     pub steps: u64,
+    /// How the solver spent those steps ([`sim::SolverLevel`]).
+    pub solver: SolverSteps,
     /// The fixed step, s.
     pub dt_s: f64,
     /// The seed of the perturbation and the perception noise.
@@ -150,6 +152,31 @@ pub struct RunReport {
     pub warnings: Vec<String>,
     /// The resolved scene (after overrides and the seed's perturbation), TOML.
     pub scene: String,
+}
+
+/// Steps at each solver level over all missions, and the substeps they took: where a run's
+/// physics time went (a substep costs about the same at every level).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct SolverSteps {
+    /// Steps at [`sim::SolverLevel::Free`].
+    pub free: u64,
+    /// Steps at [`sim::SolverLevel::Contact`].
+    pub contact: u64,
+    /// Steps at [`sim::SolverLevel::Stack`].
+    pub stack: u64,
+    /// Solver substeps over all steps.
+    pub substeps: u64,
+}
+
+impl SolverSteps {
+    fn add(&mut self, cell: &Cell, physics: &scene::Physics) {
+        let [free, contact, stack] = cell.level_steps();
+        self.free += free;
+        self.contact += contact;
+        self.stack += stack;
+        self.substeps += free * physics.free_solver_iterations as u64
+            + (contact + stack) * physics.solver_iterations as u64;
+    }
 }
 
 impl RunReport {
@@ -250,6 +277,7 @@ pub fn run_scene_observed(
     let wall = Instant::now();
     let mut missions = Vec::new();
     let mut steps = 0;
+    let mut solver = SolverSteps::default();
     let mut sim_time_s = 0.0;
     let mut state_hash = 0u64;
     let mut warnings = Vec::new();
@@ -270,6 +298,7 @@ pub fn run_scene_observed(
         let cell = plant.cell;
         tracing::info!(mission = %mission.name, verdict = ?report.verdict, sim_time_s = report.sim_time_s, "mission end");
         steps += cell.steps();
+        solver.add(&cell, &scene.physics);
         sim_time_s += cell.time_s();
         state_hash = state_hash.rotate_left(5) ^ cell.state_hash();
         missions.push(report);
@@ -293,6 +322,7 @@ pub fn run_scene_observed(
             0.0
         },
         steps,
+        solver,
         dt_s: scene.physics.dt_s,
         seed,
         state_hash: format!("{state_hash:016x}"),

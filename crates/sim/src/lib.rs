@@ -22,7 +22,7 @@ pub mod urdf_chain;
 
 use std::path::PathBuf;
 
-pub use cell::{ARM_DOF, BASE_LINK, BuildOrder, Cell, SelfContact, TOOL0_LINK};
+pub use cell::{ARM_DOF, BASE_LINK, BuildOrder, Cell, SelfContact, SolverLevel, TOOL0_LINK};
 pub use control::GripperCommand;
 pub use description::Description;
 

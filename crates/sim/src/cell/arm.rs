@@ -49,8 +49,10 @@ impl Arm {
         self.limits = self.joints.map(|j| j.limits(joints));
     }
 
-    /// Arms each joint's limit constraint only within `LIMIT_ARMING_MARGIN_RAD` of a limit.
-    pub fn arm_limits_near(&self, joints: &mut MultibodyJointSet) {
+    /// Arms each joint's limit constraint only within `LIMIT_ARMING_MARGIN_RAD` of a limit;
+    /// true when one is armed.
+    pub fn arm_limits_near(&self, joints: &mut MultibodyJointSet) -> bool {
+        let mut any = false;
         for (joint, limits) in self.joints.iter().zip(self.limits) {
             let Some([lo, hi]) = limits else { continue };
             if let Some((mb, link_id)) = joints.get_mut(joint.handle)
@@ -59,6 +61,7 @@ impl Arm {
                 let q = link.joint.coords()[joint.coord()];
                 let near = q < lo + LIMIT_ARMING_MARGIN_RAD || q > hi - LIMIT_ARMING_MARGIN_RAD;
                 let data = &mut link.joint.data;
+                any |= near;
                 if near {
                     data.limit_axes.insert(joint.axis.into());
                 } else {
@@ -66,6 +69,7 @@ impl Arm {
                 }
             }
         }
+        any
     }
 }
 

@@ -326,7 +326,10 @@ impl Cell {
             sweeps: super::Sweeps {
                 base: scene.physics.internal_pgs_iterations,
                 stack: scene.physics.stack_pgs_iterations,
+                substeps: scene.physics.solver_iterations,
+                free_substeps: scene.physics.free_solver_iterations,
             },
+            level_steps: [0; 3],
         };
         cell.prepare_multibody(scene)?;
         Ok(cell)

@@ -64,6 +64,8 @@ pub struct Cell {
     materials: friction::Materials,
     /// The solver's sweeps per substep, by what is in contact ([`Cell::solver_sweeps`]).
     sweeps: Sweeps,
+    /// Steps taken at each [`SolverLevel`].
+    level_steps: [u64; 3],
     step: u64,
     arm: arm::Arm,
     gripper: gripper::Gripper,
@@ -94,13 +96,47 @@ fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
     }
 }
 
-/// The scene's two sweep counts ([`Cell::solver_sweeps`]).
+/// The fingers move slower than this for a step to be [`SolverLevel::Free`], m/s: a grasp
+/// closes at full substeps from its first millimetre, so the pads meet the cube the same way
+/// whatever the free level is (closing at 2 substeps, a 1 kg cube at 1.07 times Coulomb's
+/// bound met the pads differently and slipped).
+const FREE_FINGER_RATE_M_S: f64 = 1e-3;
+
+/// The scene's solver levels (`Cell::solver_level`): substeps and sweeps per substep.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Sweeps {
     /// `physics.internal_pgs_iterations`.
     pub base: usize,
     /// `physics.stack_pgs_iterations`.
     pub stack: usize,
+    /// `physics.solver_iterations`.
+    pub substeps: usize,
+    /// `physics.free_solver_iterations`.
+    pub free_substeps: usize,
+}
+
+/// What the solver spends on a step, chosen by [`Cell::step`] from the state before it: what
+/// touches, what sleeps, the fingers' rate and whether a joint limit is armed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverLevel {
+    /// Every cube asleep and no pad touching one: `free_solver_iterations` substeps.
+    Free,
+    /// Anything else, but no stack: `solver_iterations` x `internal_pgs_iterations`.
+    Contact,
+    /// Two cubes touch and no pad touches a cube: `solver_iterations` x
+    /// `stack_pgs_iterations`.
+    Stack,
+}
+
+impl SolverLevel {
+    /// The level's name in reports: `free`, `contact`, `stack`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverLevel::Free => "free",
+            SolverLevel::Contact => "contact",
+            SolverLevel::Stack => "stack",
+        }
+    }
 }
 
 impl Cell {
@@ -146,34 +182,65 @@ impl Cell {
         let dt = f64::from(self.world.integration_parameters.dt);
         self.gripper
             .apply_servo(&mut self.world.multibody_joints, dt);
-        self.arm.arm_limits_near(&mut self.world.multibody_joints);
+        let limits_armed = self.arm.arm_limits_near(&mut self.world.multibody_joints);
         if let Some(anchors) = &mut self.materials.anchors {
             anchors.step = self.step;
         }
-        self.world
-            .integration_parameters
-            .num_internal_pgs_iterations = self.solver_sweeps();
+        let level = self.solver_level(limits_armed);
+        let sweeps = self.sweeps;
+        let (substeps, pgs) = match level {
+            SolverLevel::Free => (sweeps.free_substeps, sweeps.base),
+            SolverLevel::Contact => (sweeps.substeps, sweeps.base),
+            SolverLevel::Stack => (sweeps.substeps, sweeps.stack),
+        };
+        let params = &mut self.world.integration_parameters;
+        params.num_solver_iterations = substeps;
+        params.num_internal_pgs_iterations = pgs;
         self.world.step_with_events(&self.materials, &());
+        self.level_steps[level as usize] += 1;
         self.step += 1;
         self.check_state()
     }
 
-    /// The projected Gauss-Seidel sweeps per substep for the next step, from the state:
-    /// `physics.stack_pgs_iterations` while two cubes touch and no pad touches a cube,
-    /// `physics.internal_pgs_iterations` otherwise (see the scene key's doc for why).
-    fn solver_sweeps(&self) -> usize {
-        let sweeps = self.sweeps;
-        if sweeps.stack == sweeps.base || !self.cubes_touching_pads().is_empty() {
-            return sweeps.base;
+    /// The solver level of the next step, from the state (contacts, sleep, the fingers' rate
+    /// and the arm's limits only, so a rerun chooses the same): [`SolverLevel::Free`] while
+    /// every cube sleeps, the fingers are still, no pad touches a cube and no joint limit is
+    /// armed (`limits_armed`: a limit's constraint is as stiff as the substeps make it: at 2,
+    /// wrist_3 driven past its limit overshot it by 0.018 rad, at 8 by less than 0.01),
+    /// [`SolverLevel::Stack`] while two cubes touch and no pad touches a cube,
+    /// [`SolverLevel::Contact`] otherwise (the scene keys' docs say why).
+    fn solver_level(&self, limits_armed: bool) -> SolverLevel {
+        let pads_touch = !self.cubes_touching_pads().is_empty();
+        if pads_touch {
+            return SolverLevel::Contact;
+        }
+        let bodies = &self.world.bodies;
+        let asleep = self
+            .cubes
+            .iter()
+            .all(|c| bodies.get(c.body).is_none_or(|b| b.is_sleeping()));
+        let fingers_still = self.gripper_width_rate_m_s().abs() < FREE_FINGER_RATE_M_S;
+        if asleep && fingers_still && !limits_armed {
+            return SolverLevel::Free;
         }
         let np = &self.world.narrow_phase;
-        let stacked = self.cubes.iter().enumerate().any(|(i, a)| {
-            self.cubes[i + 1..].iter().any(|b| {
-                np.contact_pair(a.collider, b.collider)
-                    .is_some_and(|p| p.has_any_active_contact())
-            })
-        });
-        if stacked { sweeps.stack } else { sweeps.base }
+        let stacked = self.sweeps.stack != self.sweeps.base
+            && self.cubes.iter().enumerate().any(|(i, a)| {
+                self.cubes[i + 1..].iter().any(|b| {
+                    np.contact_pair(a.collider, b.collider)
+                        .is_some_and(|p| p.has_any_active_contact())
+                })
+            });
+        if stacked {
+            SolverLevel::Stack
+        } else {
+            SolverLevel::Contact
+        }
+    }
+
+    /// Steps taken at each [`SolverLevel`], free, contact, stack.
+    pub fn level_steps(&self) -> [u64; 3] {
+        self.level_steps
     }
 
     fn check_state(&self) -> Result<(), SimError> {
