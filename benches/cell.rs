@@ -1,5 +1,6 @@
 //! Benchmarks of the simulated cell: one physics step mid-carry (the arm holding the red cube
-//! in the air, every contact and motor active) and the whole default mission.
+//! in the air, every contact and motor active), one step at each solver level as the default
+//! mission takes them, and the whole default mission.
 //!
 //! `cargo bench --bench cell`; the figures in the README's performance section are the
 //! medians criterion prints.
@@ -7,6 +8,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::hint::black_box;
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 use control::{GripperCommand, Plant};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -83,6 +85,54 @@ fn step_mid_carry(c: &mut Criterion) {
     });
 }
 
+/// Times each step of a run, by the solver level it was taken at (`sim::SolverLevel`, read
+/// from the cell's per-level counts).
+#[derive(Default)]
+struct LevelTimer {
+    started: Option<(Instant, [u64; 3])>,
+    /// Time and steps at each level: free, contact, stack.
+    spent: [(Duration, u64); 3],
+}
+
+impl cellrun::Observer for LevelTimer {
+    fn stepping(&mut self, cell: &Cell) {
+        self.started = Some((Instant::now(), cell.level_steps()));
+    }
+    fn stepped(&mut self, cell: &Cell) {
+        let Some((t0, before)) = self.started.take() else {
+            return;
+        };
+        let took = t0.elapsed();
+        let after = cell.level_steps();
+        if let Some(level) = (0..3).find(|&i| after[i] > before[i]) {
+            self.spent[level].0 += took;
+            self.spent[level].1 += 1;
+        }
+    }
+}
+
+/// One physics step at each solver level (`free`, `contact`, `stack`): the mean over every
+/// step the default scene's two missions take at that level, so a level that gets dearer
+/// shows here even when the mission's total hides it.
+fn step_by_level(c: &mut Criterion) {
+    let scene = scene(&[]);
+    let mut group = c.benchmark_group("step_level");
+    // Each sample is a whole run (about 1.5 s): ten of them, after a short warm-up.
+    group.sample_size(10).warm_up_time(Duration::from_secs(1));
+    for (level, name) in ["free", "contact", "stack"].into_iter().enumerate() {
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut timer = LevelTimer::default();
+                cellrun::run_scene_observed(&scene, 0, &mut timer).expect("runs");
+                let (spent, steps) = timer.spent[level];
+                assert!(steps > 0, "the default scene takes no {name} step");
+                spent.mul_f64(iters as f64 / steps as f64)
+            })
+        });
+    }
+    group.finish();
+}
+
 fn mission_default(c: &mut Criterion) {
     let scene = scene(&[]);
     let mut group = c.benchmark_group("mission");
@@ -97,5 +147,5 @@ fn mission_default(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, step_mid_carry, mission_default);
+criterion_group!(benches, step_mid_carry, step_by_level, mission_default);
 criterion_main!(benches);

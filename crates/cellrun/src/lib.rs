@@ -244,6 +244,8 @@ pub struct ModelMismatch {
 pub trait Observer {
     /// A mission is about to start on `cell`.
     fn mission_start(&mut self, _mission: &str, _cell: &Cell) {}
+    /// The cell is about to step (for timing a step alone: `benches/cell.rs`).
+    fn stepping(&mut self, _cell: &Cell) {}
     /// The cell has just stepped.
     fn stepped(&mut self, _cell: &Cell) {}
     /// The runner entered a new task (1-based) and phase.
@@ -389,6 +391,7 @@ impl Plant for Observed<'_> {
         self.observer.phase(task, phase);
     }
     fn step(&mut self) -> Result<(), PlantError> {
+        self.observer.stepping(&self.cell);
         Plant::step(&mut self.cell)?;
         self.observer.stepped(&self.cell);
         Ok(())
