@@ -309,6 +309,7 @@ impl Cell {
                     .physics
                     .pad_friction_anchors
                     .then(|| PadAnchors::new(scene.physics.dt_s)),
+                self_pairs: super::self_pairs::SelfPairs::new(scene.physics.prediction_distance_m),
             },
             step: 0,
             arm: Arm::new(arm_joints, &urdfs.arm_chain, &scene.robot),

@@ -50,6 +50,8 @@ pub(super) struct Materials {
     pub table_friction: Vec<f64>,
     /// The pad-cube friction anchors (`physics.pad_friction_anchors`), `None` when off.
     pub anchors: Option<PadAnchors>,
+    /// The robot-robot pairs the narrow phase may skip (`super::self_pairs`).
+    pub self_pairs: super::self_pairs::SelfPairs,
 }
 
 /// A pad-cube contact drifts at most this far from its anchor before the anchor lets go, m: a
@@ -213,6 +215,22 @@ impl Materials {
 }
 
 impl PhysicsHooks for Materials {
+    /// Every robot collider carries `FILTER_CONTACT_PAIRS`: a pair of two robot colliders
+    /// farther apart than the prediction distance is left out (`super::self_pairs`), every
+    /// other pair gets rapier's default flags, as it would without the hook.
+    fn filter_contact_pair(&self, context: &PairFilterContext) -> Option<SolverFlags> {
+        let c1 = &context.colliders[context.collider1];
+        let c2 = &context.colliders[context.collider2];
+        let robot =
+            |c: &Collider| matches!(Self::material(c.user_data), Material::Robot | Material::Pad);
+        if !(robot(c1) && robot(c2)) {
+            return Some(SolverFlags::default());
+        }
+        self.self_pairs
+            .admit((context.collider1, context.collider2), c1, c2)
+            .then(SolverFlags::default)
+    }
+
     fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
         let a = Self::material(context.colliders[context.collider1].user_data);
         let b = Self::material(context.colliders[context.collider2].user_data);

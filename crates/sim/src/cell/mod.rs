@@ -22,6 +22,7 @@ mod hash;
 mod joint;
 mod observe;
 mod robot;
+mod self_pairs;
 mod width;
 
 use std::collections::HashMap;

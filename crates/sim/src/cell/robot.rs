@@ -277,7 +277,8 @@ fn loader_options(gravity_compensation: bool) -> UrdfLoaderOptions {
                 Group::ALL.difference(ROBOT_GROUP),
                 InteractionTestMode::And,
             ))
-            .user_data(Materials::tag(Material::Robot)),
+            .user_data(Materials::tag(Material::Robot))
+            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS),
         // Gravity compensation of the robot's own links (what a UR controller does) is
         // modelled exactly: no gravity on robot links. Held cubes keep their weight. With
         // gravity on the links and 4 solver iterations, a held cube climbed 2.2 mm/s
