@@ -2,6 +2,7 @@
 //! watch after every step, and the in-hand re-measurements that refine the place (`replan`).
 
 mod replan;
+pub(crate) mod step;
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -21,6 +22,7 @@ use crate::report::{Failure, GraspReport, TaskReport, TaskStatus};
 use crate::support::{support_of, target_support};
 use crate::watch::{Finding, Held, Released, Watch};
 use crate::{MissionError, RunOptions};
+use step::Payload;
 
 /// Time the fingers squeeze before the lift, so the grip is fully built, s.
 pub const GRIP_SETTLE_S: f64 = 0.3;
@@ -30,37 +32,6 @@ pub const MOVE_SETTLE_S: f64 = 0.15;
 pub const GRIPPER_TIMEOUT_S: f64 = 5.0;
 /// A move whose joints end farther than this from its goal did not arrive, rad.
 pub const ARRIVAL_TOLERANCE_RAD: f64 = 0.005;
-
-/// The payload the arm's servo carries by feed-forward, as a UR program sets its payload
-/// (`set_payload`) once it has gripped: the gripped cube's mass as the scene gives it, and a
-/// level ramped from 0 to 1 over the grip settle (the cube still stands on its support) and back
-/// to 0 from the release.
-///
-/// Why: the servo's integral term alone takes the cube's weight only after the lift has begun
-/// (0.1-0.2 s, `control::servo`), so the arm sagged and rocked while the load moved from the
-/// table to the pads. At 2 kg and pad friction 0.8 that rocking swung the pad normals between 9
-/// and 18 N, and the smallest grip that carried the segregation sequence was 13.3 % over
-/// Coulomb's bound. With the weight fed forward while the cube still stands on the table, the
-/// pads take it over quasi-statically during the settle: 8.8 % (README, Physics;
-/// `tests/suite/grasp.rs` runs that cell with and without). The links' own weight is compensated in
-/// the plant; the feed-forward adds only the payload's. `robot.payload_feedforward = false`
-/// turns it off.
-#[derive(Debug, Default, Clone, Copy)]
-struct Payload {
-    mass_kg: f64,
-    level: f64,
-    target: f64,
-}
-
-impl Payload {
-    /// Moves the level one step toward its target (the whole way in [`GRIP_SETTLE_S`]) and
-    /// returns the mass carried now, kg, as `mass * level`; `None` when there is none.
-    fn advance(&mut self, dt: f64) -> Option<f64> {
-        let rate = dt / GRIP_SETTLE_S;
-        self.level += (self.target - self.level).clamp(-rate, rate);
-        (self.level > 0.0 && self.mass_kg > 0.0).then_some(self.mass_kg * self.level)
-    }
-}
 
 /// The cube in the hand as the controller plans with it: what the pads hold, and its centre
 /// in the TCP frame as planned (perception's view at the grasp, never ground truth).
@@ -638,23 +609,17 @@ impl<'a, P: Plant> Exec<'a, P> {
         Ok(())
     }
 
-    /// The position offsets that make the joint motors carry the payload's weight: each
-    /// joint's share `-tau / k` of the torque the payload exerts (its weight at the TCP, at the
-    /// ramp's level).
+    /// The payload's feed-forward offsets now ([`step::payload_offsets`]).
     fn payload_feedforward(&mut self, q: &Joints, dt: f64) -> Joints {
-        let Some(scale) = self.payload.advance(dt) else {
-            return [0.0; 6];
-        };
-        let k = self.scene.robot.joint_stiffness_nm_rad;
-        let tcp = self.world_from_tcp(q);
-        let tau = Watch::load_torques_nm(
+        step::payload_offsets(
+            &mut self.payload,
+            self.scene,
             self.planner.model,
             &self.planner.world_from_base,
+            &self.watch,
             q,
-            &tcp.translation.vector,
-            &(self.watch.gravity * scale),
-        );
-        std::array::from_fn(|i| -tau[i] / k)
+            dt,
+        )
     }
 
     /// One control step: servo, step the plant, watch for failures.
@@ -683,56 +648,17 @@ impl<'a, P: Plant> Exec<'a, P> {
         if self.stopped {
             return Ok(());
         }
-        let q = self.plant.arm_q();
-        let world_from_tcp = self.world_from_tcp(&q);
-        // The held cube first: one that left the hand and landed somewhere was dropped, not
-        // a held cube touching something.
-        if let Some(f) = self.watch.held_cube(&*self.plant, &world_from_tcp) {
-            return Err(self.found(f));
-        }
-        let contacts = self.plant.contacts();
-        if let Some(f) = self.watch.contacts(&contacts) {
-            return Err(self.found(f));
-        }
-        // While the cube stands on its support between the pads (the close, the release, the
-        // start of the lift and the end of the place), the pads' forces on it are the grasp's
-        // own: rapier resolves a cube squeezed on its support (statically indeterminate) by
-        // pressing it into the support with up to about 30 N (measured on 4 cm cubes, at every
-        // solver setting tried), which the joints would read as a push. Then the protective
-        // stop counts only the arm's own contacts; otherwise (a pad landing on a cube in the
-        // descent, the held cube carried into anything) every contact counts. Only its own
-        // support counts as standing: a held cube touching anything else is not resting.
-        let supported = self.watch.held_cube_supported(&contacts);
-        let grasping = matches!(self.watch.phase, Some(Phase::Close | Phase::Release)) || supported;
-        if let Some(mut forces) = self.plant.robot_contact_forces() {
-            if grasping {
-                forces.retain(|f| !f.finger);
+        let (model, base) = (self.planner.model, self.planner.world_from_base);
+        match step::watch_step(&mut self.watch, &*self.plant, model, &base, &self.hold.q) {
+            Err(f) => return Err(self.found(f)),
+            // A released cube that falls does not stop the arm: the task goes on and the
+            // failure is reported when it ends.
+            Ok(Some(f)) => {
+                let f = self.failure(f.kind, f.cube.as_deref(), f.detail);
+                self.pending.push(f);
             }
-            let (model, base) = (self.planner.model, self.planner.world_from_base);
-            let felt = Watch::contact_torques_nm(model, &base, &q, &forces);
-            let cube = self
-                .watch
-                .held
-                .as_ref()
-                .map(|h| world_from_tcp * h.tcp_from_cube);
-            let expected = self
-                .watch
-                .payload_torques_nm(model, &base, &q, cube.as_ref());
-            if let Some(f) = self.watch.torques(&felt, &expected, supported) {
-                return Err(self.found(f));
-            }
+            Ok(None) => {}
         }
-        let dt = self.plant.dt_s();
-        if let Some(f) = self.watch.following(&self.hold.q, &q, dt) {
-            return Err(self.found(f));
-        }
-        // A released cube that falls, or a bystander that moves, does not stop the arm: the
-        // task goes on and the failure is reported when it ends.
-        if let Some(f) = self.watch.released_cube(&*self.plant) {
-            let f = self.failure(f.kind, f.cube.as_deref(), f.detail);
-            self.pending.push(f);
-        }
-        self.watch.disturbances(&*self.plant);
         Ok(())
     }
 }
