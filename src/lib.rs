@@ -130,6 +130,32 @@ impl SceneArgs {
     }
 }
 
+/// The scene with only the missions named (in scene order), as `mission --mission NAME`
+/// runs it; a name the scene does not have is an error naming `path` and the scene's missions.
+pub fn keep_missions(
+    scene: ValidScene,
+    path: &std::path::Path,
+    names: &[String],
+) -> anyhow::Result<ValidScene> {
+    let unknown: Vec<&str> = names
+        .iter()
+        .filter(|name| !scene.missions.iter().any(|m| &m.name == *name))
+        .map(String::as_str)
+        .collect();
+    if !unknown.is_empty() {
+        let known: Vec<&str> = scene.missions.iter().map(|m| m.name.as_str()).collect();
+        anyhow::bail!(
+            "{}: --mission {}: no such mission (the scene has: {})",
+            path.display(),
+            unknown.join(", "),
+            known.join(", ")
+        );
+    }
+    let mut filtered = scene.into_scene();
+    filtered.missions.retain(|m| names.contains(&m.name));
+    Ok(filtered.validated()?)
+}
+
 /// The lines [`exit_could_not_run`] prints: the causes of a plain error on one line, outermost
 /// first and joined by `: ` (`--report x/y.json: cannot be written: No such file or
 /// directory`), and one line per problem of a [`SceneError`] (each naming the file and the

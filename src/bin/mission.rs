@@ -279,29 +279,7 @@ fn load_scene(args: &Args) -> anyhow::Result<scene::ValidScene> {
 fn run(args: &Args) -> anyhow::Result<RunReport> {
     let mut scene = load_scene(args)?;
     if !args.missions.is_empty() {
-        let unknown: Vec<&String> = args
-            .missions
-            .iter()
-            .filter(|name| !scene.missions.iter().any(|m| &m.name == *name))
-            .collect();
-        if !unknown.is_empty() {
-            let known: Vec<&str> = scene.missions.iter().map(|m| m.name.as_str()).collect();
-            anyhow::bail!(
-                "{}: --mission {}: no such mission (the scene has: {})",
-                args.scene.scene.display(),
-                unknown
-                    .iter()
-                    .map(|s| s.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                known.join(", ")
-            );
-        }
-        let mut filtered = scene.into_scene();
-        filtered
-            .missions
-            .retain(|m| args.missions.contains(&m.name));
-        scene = filtered.validated()?;
+        scene = ur5cell::keep_missions(scene, &args.scene.scene, &args.missions)?;
     }
     let recording = args.record.is_some() || args.replay.is_some() || args.plots.is_some();
     let report = if recording {

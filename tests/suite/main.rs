@@ -11,6 +11,7 @@ mod bad_sweep_inputs;
 mod cli;
 mod determinism;
 mod docs;
+mod episode;
 mod failure_kinds;
 mod grasp;
 mod grasp_order;

@@ -8,7 +8,10 @@
 //! watches every step and phase. It returns data and prints nothing: [`text`] writes the
 //! report's table and the missions' plans as strings, for the `mission` binary to print.
 
+mod episode;
 pub mod text;
+
+pub use episode::start_episode;
 
 use std::time::Instant;
 

@@ -18,6 +18,7 @@
 //! returns data and prints nothing (progress goes to `tracing`).
 
 mod clearance;
+pub mod episode;
 mod execute;
 mod failure;
 mod judge;
@@ -37,6 +38,7 @@ use scene::{Mission, Scene, ValidScene};
 
 use crate::execute::{Exec, Stop};
 
+pub use episode::{Episode, EpisodeAction, EpisodeObservation, EpisodeStatus};
 pub use execute::{ARRIVAL_TOLERANCE_RAD, GRIP_SETTLE_S, GRIPPER_TIMEOUT_S, MOVE_SETTLE_S};
 pub use failure::FailureKind;
 pub use judge::tilt_deg;

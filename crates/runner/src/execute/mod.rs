@@ -4,7 +4,7 @@
 mod replan;
 pub(crate) mod step;
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 use control::{
     ArmCommand, BodyRef, CartesianMove, GraspState, GripperCommand, GripperMonitor,
@@ -17,10 +17,10 @@ use scene::{Scene, Task};
 
 use crate::clearance::robot_geometry;
 use crate::failure::FailureKind;
-use crate::plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planner};
-use crate::report::{Failure, GraspReport, TaskReport, TaskStatus};
+use crate::plan::{CARTESIAN_ACCEL_M_S2, Phase, PlanFailure, Planner};
+use crate::report::{Failure, TaskReport, TaskStatus};
 use crate::support::{support_of, target_support};
-use crate::watch::{Finding, Held, Released, Watch};
+use crate::watch::{Finding, Watch};
 use crate::{MissionError, RunOptions};
 use step::Payload;
 
@@ -315,43 +315,16 @@ impl<'a, P: Plant> Exec<'a, P> {
         planned_tcp_from_cube: &Isometry3<f64>,
         report: &mut TaskReport,
     ) -> Result<(), Stop> {
-        let q = self.plant.arm_q();
-        let world_from_tcp = self.world_from_tcp(&q);
-        let truth = self
-            .plant
-            .cube_pose(name)
-            .ok_or_else(|| Stop::Error(MissionError::UnknownCube(name.to_string())))?;
-        let me = BodyRef::Cube(name.to_string());
-        // What it stands on: what it touches now, and what it stood on when the task began
-        // (the squeeze may have lifted it a hair off its support).
-        let mut resting_on: BTreeSet<BodyRef> = self
-            .plant
-            .contacts()
-            .into_iter()
-            .filter_map(|c| {
-                let other = if c.a == me {
-                    c.b
-                } else if c.b == me {
-                    c.a
-                } else {
-                    return None;
-                };
-                (!matches!(other, BodyRef::Link { .. })).then_some(other)
-            })
-            .collect();
-        resting_on.insert(self.start_support.clone());
-        let tcp_from_cube = world_from_tcp.inverse() * truth;
-        let mass_kg = self.scene.cubes.get(name).map_or(0.1, |c| c.mass_kg);
-        let g = Vector3::from(self.scene.physics.gravity_m_s2).norm();
-        let mu = self.scene.gripper.pad_friction;
-        let bound = mass_kg * (g + CARTESIAN_ACCEL_M_S2) / (2.0 * mu);
-        let force = self.scene.gripper.force_n;
-        let load = HeldLoad {
-            mass_kg,
-            grip_force_n: force,
-            pad_friction: mu,
-            gravity_m_s2: Vector3::from(self.scene.physics.gravity_m_s2),
-        };
+        let (model, base) = (self.planner.model, self.planner.world_from_base);
+        let step::Grip { held, load } = step::grip_of(
+            &*self.plant,
+            self.scene,
+            model,
+            &base,
+            name,
+            &self.start_support,
+        )
+        .map_err(Stop::Error)?;
         self.held_move = Some(HeldMove {
             load,
             tcp_from_cube_m: planned_tcp_from_cube.translation.vector,
@@ -361,33 +334,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         if self.watch.released.as_ref().is_some_and(|r| r.cube == name) {
             self.watch.released = None;
         }
-        self.watch.held = Some(Held {
-            cube: name.to_string(),
-            tcp_from_cube,
-            resting_on,
-            mass_kg,
-            grasp: GraspReport {
-                force_n: force,
-                coulomb_bound_n: bound,
-                force_margin: if bound > 0.0 {
-                    force / bound
-                } else {
-                    f64::INFINITY
-                },
-                grip_width_m: self.plant.gripper_width_m(),
-                peak_friction_utilisation: Vec::new(),
-                in_hand_slip_m: 0.0,
-                in_hand_rotation_deg: 0.0,
-                load_budget_m_s2: load.load_budget_m_s2(),
-                held_slowdown: 1.0,
-                within_budget: true,
-                planned_peak_accel_m_s2: 0.0,
-                peak_accel_m_s2: 0.0,
-                in_hand_at_grip_m: tcp_from_cube.translation.vector.into(),
-                in_hand_at_release_m: tcp_from_cube.translation.vector.into(),
-            },
-            recent_m: Vec::new(),
-        });
+        self.watch.held = Some(held);
         report.grasp = self.watch.held.as_ref().map(|h| h.grasp.clone());
         Ok(())
     }
@@ -399,13 +346,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         }
         self.payload.target = 0.0;
         self.held_move = None;
-        let z = self.plant.cube_pose(name).map_or(0.0, |p| p.translation.z);
-        self.watch.released = Some(Released {
-            cube: name.to_string(),
-            release_z_m: z,
-            expected_fall_m: PLACE_GAP_M + task.release_height_m,
-            reported: false,
-        });
+        self.watch.released = Some(step::released(&*self.plant, name, task));
     }
 
     fn follow_path(&mut self, waypoints: &[Joints]) -> Result<(), Stop> {

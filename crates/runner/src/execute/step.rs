@@ -2,14 +2,17 @@
 //! [`crate::episode`] both use: the payload's feed-forward and the watch's checks, in the order
 //! the runner has always made them.
 
-use control::Plant;
-use kinematics::Joints;
-use kinematics::UrModel;
-use nalgebra::Isometry3;
-use scene::Scene;
+use std::collections::BTreeSet;
 
-use crate::plan::Phase;
-use crate::watch::{Finding, Watch};
+use control::{BodyRef, HeldLoad, Plant};
+use kinematics::{Joints, UrModel};
+use nalgebra::{Isometry3, Vector3};
+use scene::{Scene, Task};
+
+use crate::MissionError;
+use crate::plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase};
+use crate::report::GraspReport;
+use crate::watch::{Finding, Held, Released, Watch};
 
 use super::GRIP_SETTLE_S;
 
@@ -125,4 +128,96 @@ pub(crate) fn watch_step<P: Plant>(
     let fallen = watch.released_cube(plant);
     watch.disturbances(plant);
     Ok(fallen)
+}
+
+/// A grip just made: the watch's reference for the cube in the hand, and its load.
+pub(crate) struct Grip {
+    pub held: Held,
+    pub load: HeldLoad,
+}
+
+/// The grip on `name` as it stands now: the cube's true pose in the hand (the watch's
+/// reference), what it rests on (what it touches now, and `start_support`, what it stood on
+/// when the task began: the squeeze may have lifted it a hair off its support), and the grasp's
+/// figures so far.
+pub(crate) fn grip_of<P: Plant>(
+    plant: &P,
+    scene: &Scene,
+    model: &UrModel,
+    world_from_base: &Isometry3<f64>,
+    name: &str,
+    start_support: &BodyRef,
+) -> Result<Grip, MissionError> {
+    let q = plant.arm_q();
+    let world_from_tcp = world_from_base * model.base_from_tcp(&q);
+    let truth = plant
+        .cube_pose(name)
+        .ok_or_else(|| MissionError::UnknownCube(name.to_string()))?;
+    let me = BodyRef::Cube(name.to_string());
+    let mut resting_on: BTreeSet<BodyRef> = plant
+        .contacts()
+        .into_iter()
+        .filter_map(|c| {
+            let other = if c.a == me {
+                c.b
+            } else if c.b == me {
+                c.a
+            } else {
+                return None;
+            };
+            (!matches!(other, BodyRef::Link { .. })).then_some(other)
+        })
+        .collect();
+    resting_on.insert(start_support.clone());
+    let tcp_from_cube = world_from_tcp.inverse() * truth;
+    let mass_kg = scene.cubes.get(name).map_or(0.1, |c| c.mass_kg);
+    let g = Vector3::from(scene.physics.gravity_m_s2).norm();
+    let mu = scene.gripper.pad_friction;
+    let bound = mass_kg * (g + CARTESIAN_ACCEL_M_S2) / (2.0 * mu);
+    let force = scene.gripper.force_n;
+    let load = HeldLoad {
+        mass_kg,
+        grip_force_n: force,
+        pad_friction: mu,
+        gravity_m_s2: Vector3::from(scene.physics.gravity_m_s2),
+    };
+    let held = Held {
+        cube: name.to_string(),
+        tcp_from_cube,
+        resting_on,
+        mass_kg,
+        grasp: GraspReport {
+            force_n: force,
+            coulomb_bound_n: bound,
+            force_margin: if bound > 0.0 {
+                force / bound
+            } else {
+                f64::INFINITY
+            },
+            grip_width_m: plant.gripper_width_m(),
+            peak_friction_utilisation: Vec::new(),
+            in_hand_slip_m: 0.0,
+            in_hand_rotation_deg: 0.0,
+            load_budget_m_s2: load.load_budget_m_s2(),
+            held_slowdown: 1.0,
+            within_budget: true,
+            planned_peak_accel_m_s2: 0.0,
+            peak_accel_m_s2: 0.0,
+            in_hand_at_grip_m: tcp_from_cube.translation.vector.into(),
+            in_hand_at_release_m: tcp_from_cube.translation.vector.into(),
+        },
+        recent_m: Vec::new(),
+    };
+    Ok(Grip { held, load })
+}
+
+/// The cube `name` just let go for `task`: the watch follows its fall from where it is now.
+pub(crate) fn released<P: Plant>(plant: &P, name: &str, task: &Task) -> Released {
+    let z = plant.cube_pose(name).map_or(0.0, |p| p.translation.z);
+    Released {
+        cube: name.to_string(),
+        release_z_m: z,
+        expected_fall_m: PLACE_GAP_M + task.release_height_m,
+        reported: false,
+    }
 }
