@@ -24,7 +24,7 @@ use std::collections::BTreeMap;
 
 use control::{
     ArmCommand, BodyRef, GraspState, GripperCommand, GripperMonitor, GripperMonitorOptions,
-    JointSample, JointServo, Perception, PerceptionOptions, Plant, PlantError,
+    JointSample, JointServo, JointSpeedLimits, Perception, PerceptionOptions, Plant, PlantError,
 };
 use kinematics::{Joints, UrModel};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
@@ -52,8 +52,9 @@ pub const GRIPPER_DEADBAND_M: f64 = 0.001;
 /// What the agent commands for one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeAction {
-    /// The joint targets at the period's end, rad (clamped to the model's limits); the servo
-    /// tracks a straight line in joint space to them over the period.
+    /// The joint targets at the period's end, rad, clamped to the model's limits and to what
+    /// the UR5's joint speeds (`control::JointSpeedLimits::UR5`) reach in the period; the
+    /// servo tracks a straight line in joint space to them over the period.
     pub q_target_rad: Joints,
     /// The fingers' width, m, clamped to `[0, gripper.open_width_m]`; they close with the
     /// scene's `gripper.force_n` and `speed_m_s`.
@@ -208,6 +209,11 @@ impl<P: Plant> Episode<P> {
         &self.scene
     }
 
+    /// The mission the episode runs.
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
     /// The joint targets the servo holds now (the last action's, or where the arm stopped).
     pub fn commanded_q(&self) -> Joints {
         self.hold.q
@@ -241,6 +247,16 @@ impl<P: Plant> Episode<P> {
         self.model
             .ik_tcp_nearest(&base_from_tcp, &self.hold.q)
             .map(|s| s.q)
+    }
+
+    /// The TCP motion from the commanded joints to `q`, as [`Self::cartesian_target`] takes
+    /// it (the expert's action as a Cartesian delta).
+    pub fn cartesian_delta_to(&self, q: &Joints) -> [f64; 6] {
+        let from = self.world_from_base * self.model.base_from_tcp(&self.hold.q);
+        let to = self.world_from_base * self.model.base_from_tcp(q);
+        let d = to.translation.vector - from.translation.vector;
+        let r = (to.rotation * from.rotation.inverse()).scaled_axis();
+        [d.x, d.y, d.z, r.x, r.y, r.z]
     }
 
     /// What the agent sees now (each call draws the perception noise afresh).
@@ -302,10 +318,14 @@ impl<P: Plant> Episode<P> {
         let dt = self.plant.dt_s();
         let n = ((period_s / dt).round() as u64).max(1);
         let limits = &self.model.limits;
-        let goal: Joints = std::array::from_fn(|i| {
-            action.q_target_rad[i].clamp(limits.lower_rad[i], limits.upper_rad[i])
-        });
         let start = self.hold.q;
+        // Within the joint limits, and no farther than the UR5's joint speeds go in the period
+        // (as a UR controller refuses a faster servo target).
+        let reach = |i: usize| JointSpeedLimits::UR5.qd_max_rad_s[i] * n as f64 * dt;
+        let goal: Joints = std::array::from_fn(|i| {
+            let step = (action.q_target_rad[i] - start[i]).clamp(-reach(i), reach(i));
+            (start[i] + step).clamp(limits.lower_rad[i], limits.upper_rad[i])
+        });
         let qd: Joints = std::array::from_fn(|i| (goal[i] - start[i]) / (n as f64 * dt));
         for k in 1..=n {
             if !self.stopped {
