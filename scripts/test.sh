@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The project's test command: installs what the tests need beyond Rust (headless Chromium
-# and a TrueType font, for the replay and plot tests), then runs the whole test suite.
+# and a TrueType font, for the replay and plot tests), then runs the whole test suite and the
+# Python package's tests.
 # Extra arguments go to `cargo test`.
 #
 # The suite builds in the release profile: that is the profile `cargo run --release --bin mission`
@@ -24,4 +25,8 @@ if need_chromium || need_font; then
   fi
 fi
 
-exec cargo test --workspace --release --locked "$@"
+cargo test --workspace --release --locked "$@"
+
+# The Python package (crates/python): built into a venv from the same release build, then its
+# pytest tests (docs/python.md).
+bash scripts/test-python.sh

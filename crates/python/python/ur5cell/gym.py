@@ -142,6 +142,8 @@ class PickPlaceEnv(gymnasium.Env):
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
         a = np.asarray(action, dtype=np.float64).reshape(7)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"the action must be finite, got {a.tolist()}")
         ik_failed = False
         if self.control == "joint_position":
             q = a[:6]
