@@ -193,19 +193,23 @@ impl PyEpisode {
     }
 
     /// For the speed figures (docs/python.md): runs this episode to its end under the expert
-    /// at `period_s` entirely in Rust, and returns `(control steps, wall seconds)`.
-    fn run_expert_in_rust(&self, py: Python<'_>, period_s: f64) -> PyResult<(u64, f64)> {
+    /// at `period_s` entirely in Rust: `(control steps, seconds in step, seconds in all)`.
+    fn run_expert_in_rust(&self, py: Python<'_>, period_s: f64) -> PyResult<(u64, f64, f64)> {
         py.detach(|| {
-            self.with(|e| -> Result<(u64, f64), runner::MissionError> {
+            self.with(|e| -> Result<(u64, f64, f64), runner::MissionError> {
                 let start = std::time::Instant::now();
+                let mut stepping = std::time::Duration::ZERO;
                 let mut n = 0;
                 while let Some(action) = e.expert_action(period_s) {
                     n += 1;
-                    if e.step(&action, period_s)? != EpisodeStatus::Running {
+                    let t = std::time::Instant::now();
+                    let status = e.step(&action, period_s)?;
+                    stepping += t.elapsed();
+                    if status != EpisodeStatus::Running {
                         break;
                     }
                 }
-                Ok((n, start.elapsed().as_secs_f64()))
+                Ok((n, stepping.as_secs_f64(), start.elapsed().as_secs_f64()))
             })
         })?
         .map_err(|e| to_py(e.into()))

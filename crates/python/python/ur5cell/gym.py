@@ -238,7 +238,7 @@ class PickPlaceEnv(gymnasium.Env):
             "task": None if task is None else task[0],
             "tasks_done": done,
         }
-        report = self._episode.report_json()
+        report = self._episode.report_json() if status == "finished" else None
         if report is not None:
             mission = json.loads(report)
             info["verdict"] = mission["verdict"]
