@@ -433,7 +433,7 @@ impl<P: Plant> Episode<P> {
             (false, true) => {
                 if self.watch.phase != Some(Phase::Close) {
                     // From here the fingers may move the cube (they centre it on the pads).
-                    self.watch.phase = Some(Phase::Close);
+                    self.set_phase(Phase::Close);
                     self.watch.watched.remove(&cube);
                 }
                 let touching = self
@@ -451,7 +451,7 @@ impl<P: Plant> Episode<P> {
                     self.watch.task_cube = None;
                     self.next_task()?;
                 }
-                Some(Phase::Close) => self.watch.phase = Some(Phase::Approach),
+                Some(Phase::Close) => self.set_phase(Phase::Approach),
                 _ => {}
             },
             (true, true) => {
@@ -460,7 +460,7 @@ impl<P: Plant> Episode<P> {
                     .plant
                     .cube_pose(&cube)
                     .map_or(z_grip, |p| p.translation.z);
-                self.watch.phase = Some(if now - t_grip < GRIP_SETTLE_S {
+                self.set_phase(if now - t_grip < GRIP_SETTLE_S {
                     Phase::Close
                 } else if z - z_grip < LIFTED_M && self.watch.phase != Some(Phase::Place) {
                     Phase::Lift
@@ -476,10 +476,20 @@ impl<P: Plant> Episode<P> {
                 self.gripped = None;
                 let task = &self.mission.tasks[i];
                 self.watch.released = Some(step::released(&self.plant, &cube, task));
-                self.watch.phase = Some(Phase::Release);
+                self.set_phase(Phase::Release);
             }
         }
         Ok(())
+    }
+
+    /// The watch's phase, told to the plant (its observers, the fake plant's faults) when it
+    /// changes, as the runner tells it.
+    fn set_phase(&mut self, phase: Phase) {
+        if self.watch.phase != Some(phase) {
+            self.watch.phase = Some(phase);
+            let task = self.current.map_or(0, |i| i + 1);
+            self.plant.phase(task, phase.as_str());
+        }
     }
 
     /// The grip on task `i`'s cube is made: the watch takes its true pose in the hand.
@@ -548,7 +558,7 @@ impl<P: Plant> Episode<P> {
         self.watch.task_cube = Some(task.cube.clone());
         self.watch.watched = truth;
         self.watch.place_support = Some(target_support(task));
-        self.watch.phase = Some(Phase::Approach);
+        self.set_phase(Phase::Approach);
         Ok(())
     }
 
@@ -582,6 +592,7 @@ impl<P: Plant> Episode<P> {
     /// The settle and the judge, as the runner's: the report, and the status `Finished`.
     fn finish(&mut self) -> Result<EpisodeStatus, MissionError> {
         self.watch.task_cube = None;
+        self.plant.phase(0, "settle");
         self.hold = JointSample::at_rest(self.hold.q);
         let until = self.plant.time_s() + self.scene.verdict.settle_s;
         if self.plant.time_s() <= self.deadline_s {
