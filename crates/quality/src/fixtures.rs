@@ -31,6 +31,12 @@ pub fn report(cubes: Vec<CubeResult>, tasks: Vec<TaskReport>, failures: Vec<Fail
         wall_time_s: 0.1,
         real_time_factor: 100.0,
         steps: 1200,
+        solver: cellrun::SolverSteps {
+            free: 0,
+            contact: 1200,
+            stack: 0,
+            substeps: 9600,
+        },
         dt_s: 1.0 / 120.0,
         seed: 0,
         state_hash: "0123456789abcdef".into(),
