@@ -62,6 +62,7 @@ mod keys;
 mod overrides;
 pub mod random;
 mod read;
+mod vision;
 mod valid;
 mod validate;
 
@@ -73,11 +74,13 @@ use serde::Serialize;
 pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
 pub use valid::ValidScene;
+pub use vision::{COLOR_WORDS, Camera, color_of_word, color_word};
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
     MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TCP_OFFSET_M, MAX_TIMEOUT_S,
     MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
+pub use validate::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
 
 /// A scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
 /// controller use, and the missions to run. Its fields are public, so a `Scene` may have been
@@ -101,6 +104,10 @@ pub struct Scene {
     pub perception: Perception,
     /// Random perturbation of the cubes' start poses (`[perturb]`, optional).
     pub perturb: Perturb,
+    /// The cameras by name (`[cameras.NAME]`, optional; none by default). Not written when
+    /// there are none, so a scene without cameras reads as it always did.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub cameras: BTreeMap<String, Camera>,
     /// The tables by name (`[tables.NAME]`, required, at least one).
     pub tables: BTreeMap<String, Table>,
     /// The cubes by name (`[cubes.NAME]`, required).
@@ -411,12 +418,39 @@ section! {
 }
 
 section! {
-    /// `[perception]`: noise added to the cube poses the controller is told.
+    /// `[perception]`: how the controller learns the cube poses: the truth with noise added
+    /// (the default), or a camera's pixels.
     pub struct Perception {
         /// Standard deviation of the position noise in x and y; default 0 m. Must be >= 0.
+        /// Only with `source = "truth"`.
         pub position_noise_m: f64 = 0.0,
-        /// Standard deviation of the yaw noise; default 0 rad. Must be >= 0.
+        /// Standard deviation of the yaw noise; default 0 rad. Must be >= 0. Only with
+        /// `source = "truth"`.
         pub yaw_noise_rad: f64 = 0.0,
+        /// `"truth"` (default: the simulator's poses plus the noise above) or `"camera"`
+        /// (cubes found in the pixels of [`Perception::camera`]; never the truth).
+        #[serde(skip_serializing_if = "Perception::is_truth")]
+        pub source: String = "truth".to_string(),
+        /// The camera perception looks through; default empty: the scene's only camera.
+        #[serde(skip_serializing_if = "String::is_empty")]
+        pub camera: String = String::new(),
+        /// The colour classes a camera's pixels are segmented into, by name, RGB in [0, 1];
+        /// default empty: one per distinct cube `color_rgb`, named by the cube's colour word
+        /// (`red1` gives `red`) or else the cube's name.
+        #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+        pub classes: BTreeMap<String, [f64; 3]> = BTreeMap::new(),
+    }
+}
+
+impl Perception {
+    /// Whether `source` is the default, `"truth"` (for serde).
+    fn is_truth(source: &str) -> bool {
+        source == "truth"
+    }
+
+    /// Whether the controller looks through a camera (`source = "camera"`).
+    pub fn uses_camera(&self) -> bool {
+        self.source == "camera"
     }
 }
 
@@ -459,8 +493,8 @@ section! {
         pub mass_kg: f64 = 0.1,
         /// Friction coefficient against tables and other cubes; default 0.5. Must be >= 0.
         pub friction: f64 = 0.5,
-        /// Display colour, each component in [0, 1]; default by name (`red`, `green`, `blue`),
-        /// grey for other names.
+        /// Display colour, each component in [0, 1]; default by the colour word the name starts
+        /// with (`red`, `red1`, `green_small`; [`COLOR_WORDS`]), grey for other names.
         pub color_rgb: [f64; 3] = Cube::default_color_rgb(name),
     }
     /// The optional fields at their defaults (grey); `position_m` (required) at the origin.
@@ -471,14 +505,12 @@ section! {
 }
 
 impl Cube {
-    /// The default colour of a cube called `name`: red, green and blue by name, else grey.
+    /// The default colour of a cube called `name`: that of the colour word its name starts
+    /// with (`red`, `red1`, `green_small`: [`COLOR_WORDS`], [`color_word`]), else grey.
     pub fn default_color_rgb(name: &str) -> [f64; 3] {
-        match name {
-            "red" => [0.85, 0.1, 0.1],
-            "green" => [0.1, 0.7, 0.1],
-            "blue" => [0.1, 0.2, 0.85],
-            _ => [0.5, 0.5, 0.5],
-        }
+        color_word(name)
+            .and_then(color_of_word)
+            .unwrap_or([0.5, 0.5, 0.5])
     }
 }
 

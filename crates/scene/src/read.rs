@@ -17,7 +17,7 @@ use toml::{Table as TomlTable, Value};
 
 use crate::keys;
 use crate::{
-    Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
+    Camera, Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
     Scene, Table, Task, VerdictRules,
 };
 
@@ -87,6 +87,11 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
         .map(|f| Perturb::read(f, out))
         .unwrap_or_default();
 
+    let mut cameras = BTreeMap::new();
+    for (name, f) in top.optional_map("cameras", out) {
+        cameras.insert(name, Camera::read(f, out));
+    }
+
     let mut tables = BTreeMap::new();
     for (name, f) in top.map("tables", out) {
         let before = out.len();
@@ -125,6 +130,7 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
             verdict,
             perception,
             perturb,
+            cameras,
             tables,
             cubes,
             missions,
@@ -294,6 +300,65 @@ impl FromToml for Vec<String> {
         for (i, item) in items.iter().enumerate() {
             match String::from_toml(item, &keys::index(path, i), out) {
                 Some(s) => result.push(s),
+                None => ok = false,
+            }
+        }
+        ok.then_some(result)
+    }
+}
+
+impl<const N: usize> FromToml for [u32; N] {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        let Value::Array(items) = value else {
+            out.push(Problem::new(
+                path,
+                format!("expected an array of {N} integers, got {}", describe(value)),
+            ));
+            return None;
+        };
+        if items.len() != N {
+            out.push(Problem::new(
+                path,
+                format!("expected {N} integers, got {}", items.len()),
+            ));
+            return None;
+        }
+        let mut result = [0; N];
+        let mut ok = true;
+        for (i, (slot, item)) in result.iter_mut().zip(items).enumerate() {
+            let item_path = keys::index(path, i);
+            match i64::from_toml(item, &item_path, out).map(u32::try_from) {
+                Some(Ok(n)) => *slot = n,
+                Some(Err(_)) => {
+                    out.push(Problem::new(item_path, "must not be negative or huge"));
+                    ok = false;
+                }
+                None => ok = false,
+            }
+        }
+        ok.then_some(result)
+    }
+}
+
+impl FromToml for BTreeMap<String, [f64; 3]> {
+    fn from_toml(value: &Value, path: &str, out: &mut Vec<Problem>) -> Option<Self> {
+        let Value::Table(table) = value else {
+            out.push(Problem::new(
+                path,
+                format!(
+                    "expected a table of NAME = [r, g, b], got {}",
+                    describe(value)
+                ),
+            ));
+            return None;
+        };
+        let mut result = BTreeMap::new();
+        let mut ok = true;
+        for (name, item) in table {
+            match <[f64; 3]>::from_toml(item, &keys::join(path, name), out) {
+                Some(rgb) => {
+                    result.insert(name.clone(), rgb);
+                }
                 None => ok = false,
             }
         }
@@ -476,9 +541,33 @@ impl<'t> Fields<'t> {
         }
     }
 
+    /// An optional table of named tables (`[cameras.top]`, ...), in name order; absent: none.
+    fn optional_map(
+        &mut self,
+        key: &'static str,
+        out: &mut Vec<Problem>,
+    ) -> Vec<(String, Fields<'t>)> {
+        if self.has(key) {
+            self.map_at(key, false, out)
+        } else {
+            self.known.push(key);
+            Vec::new()
+        }
+    }
+
     /// A required table of named tables (`[cubes.red]`, `[cubes.blue]`, ...), in name order.
     fn map(&mut self, key: &'static str, out: &mut Vec<Problem>) -> Vec<(String, Fields<'t>)> {
-        let Some(section) = self.section(key, true, out) else {
+        self.map_at(key, true, out)
+    }
+
+    /// A table of named tables, at least one entry.
+    fn map_at(
+        &mut self,
+        key: &'static str,
+        required: bool,
+        out: &mut Vec<Problem>,
+    ) -> Vec<(String, Fields<'t>)> {
+        let Some(section) = self.section(key, required, out) else {
             return Vec::new();
         };
         let Some(table) = section.table else {

@@ -11,12 +11,14 @@
 //! `control` and `runner`. Nothing here moves a cube except the physics: cube bodies are
 //! created dynamic and never written after construction.
 
+pub mod camera;
 pub mod cell;
 pub mod convert;
 mod describe;
 pub mod description;
 mod linkage;
 mod plant;
+pub mod render;
 pub mod snapshot;
 pub mod urdf_chain;
 

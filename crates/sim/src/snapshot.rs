@@ -14,13 +14,13 @@ use crate::convert::iso_from_pose;
 use crate::describe::describe_collider;
 
 /// Colour of the tables, RGB in [0, 1].
-pub const TABLE_RGB: [f64; 3] = [0.68, 0.63, 0.56];
+pub const TABLE_RGB: [f64; 3] = vision::shade::TABLE_RGB;
 /// Colour of the floor.
-pub const FLOOR_RGB: [f64; 3] = [0.86, 0.86, 0.84];
+pub const FLOOR_RGB: [f64; 3] = vision::shade::FLOOR_RGB;
 /// Colour of the robot's links (UR light grey-blue).
-pub const ROBOT_RGB: [f64; 3] = [0.72, 0.77, 0.84];
+pub const ROBOT_RGB: [f64; 3] = vision::shade::ROBOT_RGB;
 /// Colour of the finger pads.
-pub const PAD_RGB: [f64; 3] = [0.18, 0.18, 0.20];
+pub const PAD_RGB: [f64; 3] = vision::shade::PAD_RGB;
 /// Colour of a cube the scene does not know (never for a cell built from the same scene).
 pub const UNKNOWN_CUBE_RGB: [f64; 3] = [0.5, 0.5, 0.5];
 

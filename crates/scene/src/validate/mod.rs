@@ -9,6 +9,7 @@ use crate::read::{Broken, number};
 use crate::{Cube, Place, Problem, Scene, Table};
 
 mod ranges;
+mod vision;
 
 use ranges::ranges;
 pub use ranges::{
@@ -17,6 +18,7 @@ pub use ranges::{
     MIN_DT_S,
 };
 pub(crate) use ranges::{Rule, rule};
+pub use vision::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
 
 /// How far a cube's bottom may be from the table top under it (either way), and the robot
 /// base from its table's top: 1 mm.
@@ -30,6 +32,7 @@ pub const OVERLAP_EPSILON_M: f64 = 1e-6;
 /// values would only cause follow-on problems.
 pub(crate) fn check(scene: &Scene, broken: &Broken, out: &mut Vec<Problem>) {
     ranges(scene, out);
+    vision::check(scene, out);
     layout(scene, broken, out);
     missions(scene, broken, out);
 }
