@@ -221,6 +221,9 @@ pub trait Observer {
     fn stepped(&mut self, _cell: &Cell) {}
     /// The runner entered a new task (1-based) and phase.
     fn phase(&mut self, _task: usize, _phase: &str) {}
+    /// A camera captured (the controller looked, or a camera's `rate_hz` came round);
+    /// `wall_s` is what rendering it took.
+    fn captured(&mut self, _capture: &vision::Capture, _wall_s: f64) {}
 }
 
 /// An observer that watches nothing.
@@ -261,7 +264,14 @@ pub fn run_scene_observed(
         let model = controller_model(&scene, &cell)?;
         tracing::info!(mission = %mission.name, tasks = mission.tasks.len(), "mission start");
         observer.mission_start(&mission.name, &cell);
-        let mut plant = Observed { cell, observer };
+        let mut plant = Observed {
+            cell,
+            observer,
+            scene: &scene,
+            seed,
+            captures: 0,
+            next_capture_s: scene.cameras.keys().map(|_| 0.0).collect(),
+        };
         let report = runner::run_mission(&mut plant, &scene, mission, &model, &RunOptions { seed })
             .map_err(|source| RunError::Mission {
                 mission: mission.name.clone(),
@@ -306,10 +316,45 @@ pub fn run_scene_observed(
     })
 }
 
-/// The cell as a plant, telling an observer about every step and phase.
+/// The cell as a plant, telling an observer about every step, phase and capture.
 struct Observed<'a> {
     cell: Cell,
     observer: &'a mut dyn Observer,
+    /// The scene the cell was built from: its cameras.
+    scene: &'a Scene,
+    /// The run's seed, and the captures so far: each capture's noise is seeded by both.
+    seed: u64,
+    captures: u64,
+    /// When each camera with a `rate_hz` captures next, s, in camera-name order.
+    next_capture_s: Vec<f64>,
+}
+
+impl Observed<'_> {
+    fn capture_now(&mut self, camera: &str) -> Option<vision::Capture> {
+        let wall = Instant::now();
+        let seed = self.seed.rotate_left(32) ^ self.captures;
+        self.captures += 1;
+        let capture = self.cell.capture(self.scene, camera, seed)?;
+        self.observer.captured(&capture, wall.elapsed().as_secs_f64());
+        Some(capture)
+    }
+
+    /// The captures that the cameras' `rate_hz` ask for by now.
+    fn periodic_captures(&mut self) {
+        let now = self.cell.time_s();
+        let due: Vec<(usize, String, f64)> = self
+            .scene
+            .cameras
+            .iter()
+            .enumerate()
+            .filter(|(i, (_, c))| c.rate_hz > 0.0 && now >= self.next_capture_s[*i])
+            .map(|(i, (name, c))| (i, name.clone(), c.rate_hz))
+            .collect();
+        for (i, name, rate_hz) in due {
+            self.next_capture_s[i] = now + 1.0 / rate_hz;
+            self.capture_now(&name);
+        }
+    }
 }
 
 impl Plant for Observed<'_> {
@@ -358,9 +403,15 @@ impl Plant for Observed<'_> {
     fn phase(&mut self, task: usize, phase: &str) {
         self.observer.phase(task, phase);
     }
+    fn capture(&mut self, camera: &str) -> Option<vision::Capture> {
+        self.capture_now(camera)
+    }
     fn step(&mut self) -> Result<(), PlantError> {
         Plant::step(&mut self.cell)?;
         self.observer.stepped(&self.cell);
+        if !self.next_capture_s.is_empty() {
+            self.periodic_captures();
+        }
         Ok(())
     }
 }

@@ -164,6 +164,11 @@ pub trait Plant {
     ) -> Option<geometry::RobotShapes> {
         None
     }
+    /// A capture of the scene's camera `camera` now (`None` by default: a plant without
+    /// cameras, or no such camera). The camera perception's only input.
+    fn capture(&mut self, _camera: &str) -> Option<vision::Capture> {
+        None
+    }
     /// The controller entered `phase` of task `task` (1-based): for recorders and logs. The
     /// default ignores it.
     fn phase(&mut self, _task: usize, _phase: &str) {}

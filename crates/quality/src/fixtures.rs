@@ -89,5 +89,6 @@ pub fn task(task: usize, cube: &str, margin: f64, slip_m: f64, turn_deg: f64) ->
             in_hand_at_grip_m: [0.0; 3],
             in_hand_at_release_m: [0.0, 0.0, slip_m],
         }),
+        perception: None,
     }
 }

@@ -23,6 +23,10 @@ pub enum FailureKind {
     /// waits for another (its target is occupied by, or its cube carries, a cube that another
     /// remaining task moves); the detail names the cycle.
     NoOrder,
+    /// The camera perception looks through did not find the task's cube, or the cube it is
+    /// to be stacked on (found before the task moves): the detail says why (no region of its
+    /// colour near where it was believed to be, or too little of its top in view).
+    NotSeen,
     /// The fingers closed fully: nothing between them.
     MissedGrasp,
     /// The held cube moved in the hand by more than the slip threshold.
@@ -61,11 +65,12 @@ pub enum FailureKind {
 
 impl FailureKind {
     /// Every kind, in declaration order.
-    pub const ALL: [FailureKind; 17] = [
+    pub const ALL: [FailureKind; 18] = [
         Self::IkUnreachable,
         Self::SingularPath,
         Self::NoPath,
         Self::NoOrder,
+        Self::NotSeen,
         Self::MissedGrasp,
         Self::Slip,
         Self::Drop,
@@ -88,6 +93,7 @@ impl FailureKind {
             Self::SingularPath => "singular_path",
             Self::NoPath => "no_path",
             Self::NoOrder => "no_order",
+            Self::NotSeen => "not_seen",
             Self::MissedGrasp => "missed_grasp",
             Self::Slip => "slip",
             Self::Drop => "drop",

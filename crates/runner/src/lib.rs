@@ -25,6 +25,7 @@ mod order;
 mod perturb;
 pub mod plan;
 mod report;
+mod sight;
 mod support;
 mod watch;
 
@@ -43,8 +44,10 @@ pub use judge::tilt_deg;
 pub use perturb::{MAX_PERTURB_DRAWS, perturbed};
 pub use plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, TaskPlan};
 pub use report::{
-    CubeResult, Failure, GraspReport, MissionReport, TaskReport, TaskStatus, Verdict, short_number,
+    CubeResult, Failure, GraspReport, MissionReport, PerceptionReport, TaskReport, TaskStatus,
+    Verdict, short_number,
 };
+pub use sight::{MATCH_GATE_M, classes_of};
 pub use watch::{DROP_THRESHOLD_M, RELEASE_FALL_TOLERANCE_M, SLIP_THRESHOLD_M};
 
 /// Why a mission could not run at all (as opposed to running and failing).
@@ -124,6 +127,7 @@ pub struct MissionPlan {
 
 fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<MissionPlan, Stop> {
     let mut seen = exec.observed_poses()?;
+    exec.check_all_seen(&mission.tasks)?;
     let mut q = exec.hold_q();
     let mut plans = Vec::new();
     let mut remaining: Vec<usize> = (0..mission.tasks.len()).collect();
@@ -187,6 +191,7 @@ pub fn run_mission<P: Plant>(
             status: TaskStatus::NotAttempted,
             plan: None,
             grasp: None,
+            perception: None,
         })
         .collect();
     let mut order = Vec::new();

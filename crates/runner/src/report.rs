@@ -123,6 +123,39 @@ pub struct TaskReport {
     pub plan: Option<TaskPlan>,
     /// The grasp's figures, if the grip was made.
     pub grasp: Option<GraspReport>,
+    /// With `[perception] source = "camera"`: the cube as the camera saw it at the task's
+    /// look, against the truth. Absent (not written) with the truth as the source.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub perception: Option<PerceptionReport>,
+}
+
+/// A task's cube as the camera saw it when the task was planned, against the truth then.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PerceptionReport {
+    /// The camera.
+    pub camera: String,
+    /// Simulated time of the capture since the mission started, s.
+    pub time_s: f64,
+    /// Whether the cube was found.
+    pub seen: bool,
+    /// Why not, if it was not.
+    pub detail: Option<String>,
+    /// The perceived centre, world frame, m.
+    pub perceived_m: Option<[f64; 3]>,
+    /// The perceived yaw, deg, in [-45, 45) (a cube looks the same every quarter turn).
+    pub perceived_yaw_deg: Option<f64>,
+    /// The perceived edge length, m.
+    pub perceived_size_m: Option<f64>,
+    /// The true centre, m.
+    pub true_m: [f64; 3],
+    /// The true yaw, deg, in [-45, 45).
+    pub true_yaw_deg: f64,
+    /// Distance between the perceived and the true centre, mm.
+    pub position_error_mm: Option<f64>,
+    /// The yaw error modulo a quarter turn, deg, absolute.
+    pub yaw_error_deg: Option<f64>,
+    /// The edge length's error, mm, absolute.
+    pub size_error_mm: Option<f64>,
 }
 
 /// One mission's outcome.

@@ -1,6 +1,7 @@
 //! Execution: a task's plan driven through the servo on the plant, step by step, with the
 //! watch after every step, and the in-hand re-measurements that refine the place (`replan`).
 
+mod look;
 mod replan;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -18,6 +19,7 @@ use crate::clearance::robot_geometry;
 use crate::failure::FailureKind;
 use crate::plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, PlanFailure, Planner};
 use crate::report::{Failure, GraspReport, TaskReport, TaskStatus};
+use crate::sight::Sight;
 use crate::support::{support_of, target_support};
 use crate::watch::{Finding, Held, Released, Watch};
 use crate::{MissionError, RunOptions};
@@ -89,6 +91,8 @@ pub(crate) struct Exec<'a, P: Plant> {
     pub planner: Planner<'a>,
     servo: JointServo,
     perception: Perception,
+    /// The camera perception, with `[perception] source = "camera"`.
+    sight: Option<Sight>,
     monitor: GripperMonitor,
     gripper: GripperCommand,
     /// The desired joint state the servo tracks.
@@ -150,6 +154,7 @@ impl<'a, P: Plant> Exec<'a, P> {
                 yaw_noise_rad: scene.perception.yaw_noise_rad,
                 seed: options.seed,
             }),
+            sight: Sight::new(scene),
             monitor: GripperMonitor::new(GripperMonitorOptions::default()),
             gripper,
             hold: JointSample::at_rest(q),
@@ -217,6 +222,9 @@ impl<'a, P: Plant> Exec<'a, P> {
 
     /// The controller's view of every cube (through the perception model).
     pub fn observed_poses(&mut self) -> Result<BTreeMap<String, Isometry3<f64>>, Stop> {
+        if let Some(poses) = self.camera_poses() {
+            return Ok(poses);
+        }
         let names: Vec<String> = self.scene.cubes.keys().cloned().collect();
         let mut out = BTreeMap::new();
         for name in names {
@@ -232,6 +240,9 @@ impl<'a, P: Plant> Exec<'a, P> {
 
     /// The controller's view of a cube (through the perception model).
     fn observe(&mut self, name: &str) -> Result<Isometry3<f64>, Stop> {
+        if let Some(pose) = self.camera_pose(name) {
+            return pose;
+        }
         let truth = self
             .plant
             .cube_pose(name)
@@ -274,6 +285,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.held_move = None;
         self.start_support = support_of(self.scene, &self.watch.watched, name);
         let seen = self.observed_poses()?;
+        self.check_seen(task, report)?;
         let planned = self
             .planner
             .plan_task(task, &seen, &self.hold.q)
@@ -292,6 +304,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         self.watch.watched.remove(name);
         self.close(name)?;
         self.grip(name, &planned.pick.tcp_from_cube, report)?;
+        self.sight_hold(name, &planned.pick.tcp_from_cube);
 
         // Lift, then re-measure the cube in the hand and re-plan the place with it.
         self.phase(Phase::Lift);
@@ -310,6 +323,7 @@ impl<'a, P: Plant> Exec<'a, P> {
         // Release and retreat.
         self.phase(Phase::Release);
         self.release(name, task, report);
+        self.sight_release(name, place.target.z);
         self.open(self.scene.gripper.open_width_m);
         self.wait_gripper(false, name)?;
         self.phase(Phase::Retreat);
