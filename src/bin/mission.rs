@@ -69,6 +69,11 @@ struct Args {
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
 
+    /// Write every camera capture into this folder as PNGs (RGB; depth as 16-bit mm; the
+    /// perception camera's segmentation), and print what a capture costs
+    #[arg(long, value_name = "DIR")]
+    camera_images: Option<PathBuf>,
+
     /// Run a random scene instead: generated from SEED in the cell of --scene (its tables,
     /// robot, gripper, physics; its cubes and missions are replaced), see `scene::random`
     #[arg(long, value_name = "SEED")]
@@ -167,6 +172,11 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
             // Created only to check: the run writes it when it ends.
             let _ = std::fs::remove_file(path);
         }
+    }
+    if let Some(dir) = &args.camera_images {
+        std::fs::create_dir_all(dir).with_context(|| {
+            format!("--camera-images {}: cannot create the folder", dir.display())
+        })?;
     }
     if let Some(dir) = &args.plots {
         // The plots' font (a bad UR5CELL_FONT, or none at all) is checked before the run.
@@ -304,16 +314,34 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
         scene = filtered.validated()?;
     }
     let recording = args.record.is_some() || args.replay.is_some() || args.plots.is_some();
-    let report = if recording {
-        let mut recorder = Recorder::new(&scene, args.seed, DEFAULT_RATE_HZ);
-        let result = run_scene_observed(&scene, args.seed, &mut recorder);
+    let mut recorder = recording.then(|| Recorder::new(&scene, args.seed, DEFAULT_RATE_HZ));
+    let mut nothing = cellrun::NoObserver;
+    let inner: &mut dyn cellrun::Observer = match recorder.as_mut() {
+        Some(recorder) => recorder,
+        None => &mut nothing,
+    };
+    let result = match &args.camera_images {
+        Some(dir) => {
+            let mut writer = viz::captures::CaptureWriter::new(dir, &scene, inner);
+            let result = run_scene_observed(&scene, args.seed, &mut writer);
+            let written = writer
+                .finish()
+                .map_err(|e| anyhow::anyhow!("--camera-images: {e}"))?;
+            let mut ms: Vec<f64> = writer.wall_s().iter().map(|s| s * 1e3).collect();
+            ms.sort_by(f64::total_cmp);
+            let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
+            tracing::info!("{} captures ({written} images in {}), {median:.2} ms each (median)", ms.len(), dir.display());
+            result
+        }
+        None if recording => run_scene_observed(&scene, args.seed, inner),
+        None => run_scene(&scene, args.seed),
+    };
+    if let Some(recorder) = recorder {
         // A run that stopped with an error is still worth looking at: write what was recorded.
         let recording = recorder.finish(result.as_ref().ok());
         write_recording(args, &recording)?;
-        result?
-    } else {
-        run_scene(&scene, args.seed)?
-    };
+    }
+    let report = result?;
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&report).context("serialising the report")?;
         if path.as_os_str() == "-" {

@@ -6,12 +6,14 @@
 //! - [`replay`]: a recording as one self-contained HTML page that replays it in 3D (the
 //!   renderer in this crate's `assets/replay/`);
 //! - [`plots`]: a recording as plotters charts (joints, TCP path, gripper, cube heights, slip);
+//! - [`captures`]: every camera capture of a run written as PNGs (`--camera-images`);
 //! - [`chart`]: what every chart shares, used by [`plots`] and by the sweep's success plot:
 //!   the font lookup, a figure rendered as PNG or SVG, the PNG encoding, the text handling,
 //!   round ticks and staggered labels, the palette, titles, legends and ranges.
 //!
 //! It reads the cell through `sim`'s observations and snapshot only, and never names rapier.
 
+pub mod captures;
 pub mod chart;
 pub mod plots;
 pub mod record;
