@@ -12,7 +12,7 @@
 use nalgebra::{Point3, Vector3};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::parry::bounding_volume::Aabb;
-use rapier3d::parry::query::{Ray, RayCast};
+use rapier3d::parry::query::Ray;
 use rapier3d::parry::shape::Shape;
 use rayon::prelude::*;
 use vision::{Frame, Palette, View};
@@ -35,7 +35,10 @@ impl Cell {
     /// Renders `view`: each pixel's colour is its surface's albedo from `palette` (cubes by
     /// name, then tables, floor, robot and pads) shaded by [`vision::shade::shade`], its depth
     /// the z of the hit in the optical frame plus the view's Gaussian noise, 0 (and black)
-    /// where the ray meets nothing within the depth range.
+    /// where the ray through its centre meets nothing within the depth range. Where a pixel
+    /// straddles two surfaces its colour is the average over its area (4 x 4 rays), as a
+    /// sensor integrates it: an edge's place within the pixel shows in the blend. The depth is
+    /// always the centre ray's.
     pub fn render(&self, view: &View, palette: &Palette) -> Frame {
         let targets = self.targets(palette);
         let k = view.intrinsics;
@@ -61,42 +64,82 @@ impl Cell {
         for tile in &mut tiles {
             tile.sort_by(|a, b| nearest[*a].total_cmp(&nearest[*b]));
         }
-        let mut frame = Frame::empty(k.width_px, k.height_px);
-        let width = k.width_px as usize;
-        let focal_px = k.focal_px() as f32;
-        let (cx, cy) = (k.width_px as f32 / 2.0, k.height_px as f32 / 2.0);
-        let rotation = {
-            let q = view.world_from_camera.rotation;
-            rapier3d::math::Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
+        let sampler = Sampler {
+            targets: &targets,
+            tiles: &tiles,
+            tiles_x,
+            eye,
+            rotation: {
+                let q = view.world_from_camera.rotation;
+                rapier3d::math::Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
+            },
+            focal_px: k.focal_px() as f32,
+            centre_px: (k.width_px as f32 / 2.0, k.height_px as f32 / 2.0),
+            view,
         };
+        let width = k.width_px as usize;
+        // Pass 1: one ray through each pixel's centre.
+        let mut frame = Frame::empty(k.width_px, k.height_px);
+        let mut surfaces = vec![NO_SURFACE; frame.rgb.len()];
         frame
             .rgb
             .par_chunks_mut(width)
             .zip(frame.depth_m.par_chunks_mut(width))
+            .zip(surfaces.par_chunks_mut(width))
             .enumerate()
-            .for_each(|(j, (rgb_row, depth_row))| {
-                let j = j as u32;
-                for i in 0..k.width_px {
-                    let tile = &tiles[((j / TILE_PX) * tiles_x + i / TILE_PX) as usize];
-                    let unit = Vector::new(
-                        (i as f32 + 0.5 - cx) / focal_px,
-                        (j as f32 + 0.5 - cy) / focal_px,
-                        1.0,
-                    )
-                    .normalize();
-                    let ray = Ray::new(eye, rotation * unit);
-                    let Some((t, normal, albedo)) = cast(&targets, tile, &ray, view) else {
+            .for_each(|(j, ((rgb_row, depth_row), surface_row))| {
+                for i in 0..width {
+                    let index = (j * width + i) as u64;
+                    let Some(hit) = sampler.sample(i as u32, j as u32, 0.5, 0.5) else {
                         continue;
                     };
-                    let depth = f64::from(t * unit.z);
-                    let [near, far] = view.depth_range_m;
-                    if depth < near || depth > far {
-                        continue;
+                    let noisy =
+                        hit.depth_m + view.depth_noise_m * vision::noise::gaussian(view.seed, index);
+                    rgb_row[i] = vision::shade::shade(hit.albedo_rgb, hit.normal);
+                    depth_row[i] = noisy.max(0.0) as f32;
+                    surface_row[i] = (hit.target, hit.normal.map(|n| n as f32));
+                }
+            });
+        // Pass 2: the colour of a pixel on an edge (a neighbour on another collider, or on a
+        // face of its own turned more than 18 degrees away: a box's edge, not a cylinder's
+        // curve) is its area's average, from SUBPIXELS x SUBPIXELS rays; elsewhere one ray
+        // gives nearly the same.
+        let height = k.height_px as usize;
+        let edge = |i: usize, j: usize| {
+            let here = surfaces[j * width + i];
+            let differs = |q: usize| {
+                let there = surfaces[q];
+                there.0 != here.0
+                    || (0..3).map(|a| there.1[a] * here.1[a]).sum::<f32>() < 0.95
+            };
+            (i > 0 && differs(j * width + i - 1))
+                || (i + 1 < width && differs(j * width + i + 1))
+                || (j > 0 && differs((j - 1) * width + i))
+                || (j + 1 < height && differs((j + 1) * width + i))
+        };
+        frame
+            .rgb
+            .par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(j, rgb_row)| {
+                for (i, rgb) in rgb_row.iter_mut().enumerate() {
+                    if edge(i, j) {
+                        // What the sub-rays can meet: the surfaces of the pixel and its
+                        // eight neighbours, nearest first.
+                        let mut near: Vec<usize> = Vec::with_capacity(9);
+                        for (di, dj) in NEIGHBOURHOOD {
+                            let (a, b) = (i as i64 + di, j as i64 + dj);
+                            if a < 0 || b < 0 || a >= width as i64 || b >= height as i64 {
+                                continue;
+                            }
+                            let t = surfaces[b as usize * width + a as usize].0;
+                            if t != usize::MAX && !near.contains(&t) {
+                                near.push(t);
+                            }
+                        }
+                        near.sort_by(|a, b| nearest[*a].total_cmp(&nearest[*b]));
+                        *rgb = sampler.area_colour(i as u32, j as u32, &near);
                     }
-                    let index = u64::from(j) * u64::from(k.width_px) + u64::from(i);
-                    let noisy = depth + view.depth_noise_m * vision::noise::gaussian(view.seed, index);
-                    rgb_row[i as usize] = vision::shade::shade(albedo, normal);
-                    depth_row[i as usize] = noisy.max(0.0) as f32;
                 }
             });
         frame
@@ -147,18 +190,108 @@ impl Cell {
     }
 }
 
+/// A pixel and its eight neighbours.
+const NEIGHBOURHOOD: [(i64, i64); 9] = [
+    (0, 0),
+    (-1, 0),
+    (1, 0),
+    (0, -1),
+    (0, 1),
+    (-1, -1),
+    (1, -1),
+    (-1, 1),
+    (1, 1),
+];
+
+/// A pixel with no surface: no target, no normal.
+const NO_SURFACE: (usize, [f32; 3]) = (usize::MAX, [0.0; 3]);
+
+/// Rays per side of a pixel where it straddles two surfaces (16 rays).
+const SUBPIXELS: u32 = 4;
+
+/// What a ray met.
+struct Hit {
+    /// The depth, m (z in the optical frame).
+    depth_m: f64,
+    normal: [f64; 3],
+    albedo_rgb: [f64; 3],
+    target: usize,
+}
+
+/// Casts the rays of one view.
+struct Sampler<'a> {
+    targets: &'a [Target<'a>],
+    tiles: &'a [Vec<usize>],
+    tiles_x: u32,
+    eye: Vector,
+    rotation: rapier3d::math::Rotation,
+    focal_px: f32,
+    centre_px: (f32, f32),
+    view: &'a View,
+}
+
+impl Sampler<'_> {
+    /// The ray through point `(du, dv)` (0..1) of pixel `(i, j)`, within the depth range,
+    /// against the pixel's tile.
+    fn sample(&self, i: u32, j: u32, du: f32, dv: f32) -> Option<Hit> {
+        let tile = &self.tiles[((j / TILE_PX) * self.tiles_x + i / TILE_PX) as usize];
+        self.sample_among(i, j, du, dv, tile)
+    }
+
+    /// The same against the targets `among`, nearest first.
+    fn sample_among(&self, i: u32, j: u32, du: f32, dv: f32, among: &[usize]) -> Option<Hit> {
+        let unit = Vector::new(
+            (i as f32 + du - self.centre_px.0) / self.focal_px,
+            (j as f32 + dv - self.centre_px.1) / self.focal_px,
+            1.0,
+        )
+        .normalize();
+        let ray = Ray::new(self.eye, self.rotation * unit);
+        let (t, normal, albedo_rgb, target) = cast(self.targets, among, &ray, self.view)?;
+        let depth_m = f64::from(t * unit.z);
+        let [near, far] = self.view.depth_range_m;
+        (near..=far).contains(&depth_m).then_some(Hit {
+            depth_m,
+            normal,
+            albedo_rgb,
+            target,
+        })
+    }
+
+    /// The average colour of pixel `(i, j)` over a regular grid of rays cast against the
+    /// targets `among` (black where they meet nothing).
+    fn area_colour(&self, i: u32, j: u32, among: &[usize]) -> [u8; 3] {
+        let mut sum = [0.0f64; 3];
+        for a in 0..SUBPIXELS {
+            for b in 0..SUBPIXELS {
+                let du = (a as f32 + 0.5) / SUBPIXELS as f32;
+                let dv = (b as f32 + 0.5) / SUBPIXELS as f32;
+                if let Some(hit) = self.sample_among(i, j, du, dv, among) {
+                    let k = vision::shade::shade_factor(hit.normal);
+                    for c in 0..3 {
+                        sum[c] += hit.albedo_rgb[c] * k;
+                    }
+                }
+            }
+        }
+        let n = f64::from(SUBPIXELS * SUBPIXELS);
+        sum.map(|c| (c / n * 255.0 + 0.5).clamp(0.0, 255.0) as u8)
+    }
+}
+
 /// The nearest hit of `ray` among the `tile`'s targets: time of impact, world normal, albedo.
 fn cast(
     targets: &[Target<'_>],
     tile: &[usize],
     ray: &Ray,
     view: &View,
-) -> Option<(f32, [f64; 3], [f64; 3])> {
+) -> Option<(f32, [f64; 3], [f64; 3], usize)> {
     let mut best_t = (view.depth_range_m[1] * 2.0) as f32;
     let mut best = None;
-    for &t in tile {
-        let target = &targets[t];
-        if target.aabb.cast_local_ray(ray, best_t, true).is_none_or(|entry| entry >= best_t) {
+    let inv_dir = Vector::ONE / ray.dir;
+    for &index in tile {
+        let target = &targets[index];
+        if !box_entered_before(&target.aabb, ray.origin, inv_dir, best_t) {
             continue;
         }
         let hit = if let Some(c) = target.shape.as_cylinder() {
@@ -177,10 +310,21 @@ fn cast(
                 t,
                 [f64::from(n.x), f64::from(n.y), f64::from(n.z)],
                 target.albedo_rgb,
+                index,
             ));
         }
     }
     best
+}
+
+/// Whether the ray from `origin` with inverse direction `inv_dir` enters `aabb` before
+/// `max_t` (the slab test; an axis-parallel ray's infinities compare as they should).
+fn box_entered_before(aabb: &Aabb, origin: Vector, inv_dir: Vector, max_t: f32) -> bool {
+    let a = (aabb.mins - origin) * inv_dir;
+    let b = (aabb.maxs - origin) * inv_dir;
+    let near = a.min(b).max_element().max(0.0);
+    let far = a.max(b).min_element();
+    near <= far && near < max_t
 }
 
 /// A ray from outside against a solid box (parry's cuboid of `half_extents`) at

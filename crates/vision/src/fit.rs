@@ -88,7 +88,7 @@ pub fn fit_cube(
     if count < MIN_TOP_PIXELS {
         return Err(FitFailure::NoTopFace);
     }
-    let samples = edge_samples(view, frame, &top, z_top, tol);
+    let samples = edge_samples(view, frame, &top, z_top, tol, albedo_rgb);
     let footprint_m = (view.eye().z - z_top).abs() / view.intrinsics.focal_px();
     let square = fit_square(&samples, footprint_m).ok_or(FitFailure::EdgesHidden)?;
     let centre = Vector3::new(square.centre.x, square.centre.y, z_top - square.size / 2.0);
@@ -149,8 +149,68 @@ fn top_height(view: &View, frame: &Frame, pixels: &[usize]) -> Option<f64> {
     near.get(near.len() / 2).copied()
 }
 
-/// The edge samples of the top mask, in the world's x, y.
-fn edge_samples(view: &View, frame: &Frame, top: &[bool], z_top: f64, tol: f64) -> Vec<Vector2<f64>> {
+/// Where the edge lies from the centre of top pixel `p` toward its neighbour `q`, in steps:
+/// `c_p + c_q - 1/2`, each `c` the top face's share of the pixel by its colour. Each pixel is
+/// unmixed into the top's colour (`lit`), the colour of the cube's side below this edge
+/// (`side`, when the camera sees that side) and the colour beyond (`far`, the pixel past
+/// `q`), by least squares with the shares summing to one.
+fn edge_offset(p: [u8; 3], q: [u8; 3], far: [u8; 3], lit: [f64; 3], side: Option<[f64; 3]>) -> f64 {
+    let unit = |c: [u8; 3]| c.map(|x| f64::from(x) / 255.0);
+    let far = unit(far);
+    let distance = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
+    if distance(lit, far) < MIN_CONTRAST && side.is_none_or(|s| distance(lit, s) < MIN_CONTRAST) {
+        return 0.5;
+    }
+    let share = |c: [f64; 3]| top_share(c, lit, side, far);
+    share(unit(p)) + share(unit(q)) - 0.5
+}
+
+/// The share of the top colour in `c`, unmixed against `side` (if any) and `far`.
+fn top_share(c: [f64; 3], lit: [f64; 3], side: Option<[f64; 3]>, far: [f64; 3]) -> f64 {
+    let a: [f64; 3] = std::array::from_fn(|i| lit[i] - far[i]);
+    let y: [f64; 3] = std::array::from_fn(|i| c[i] - far[i]);
+    let dot = |u: &[f64; 3], v: &[f64; 3]| (0..3).map(|i| u[i] * v[i]).sum::<f64>();
+    let two = |u: &[f64; 3]| {
+        let t = dot(&y, u) / dot(u, u);
+        t.clamp(0.0, 1.0)
+    };
+    let Some(side) = side else {
+        return two(&a);
+    };
+    let b: [f64; 3] = std::array::from_fn(|i| side[i] - far[i]);
+    let (aa, ab, bb) = (dot(&a, &a), dot(&a, &b), dot(&b, &b));
+    let det = aa * bb - ab * ab;
+    if det < 1e-6 {
+        return two(&a);
+    }
+    let (ya, yb) = (dot(&y, &a), dot(&y, &b));
+    let top = (ya * bb - yb * ab) / det;
+    let sides = (yb * aa - ya * ab) / det;
+    if sides < 0.0 {
+        two(&a)
+    } else {
+        top.clamp(0.0, 1.0)
+    }
+}
+
+/// The colours of two faces closer than this (RGB in [0, 1]) are not told apart for an
+/// edge's place within a pixel: the edge is then put midway between the two pixels.
+const MIN_CONTRAST: f64 = 0.08;
+
+/// The edge samples of the top mask, in the world's x, y: for each top pixel `p` beside a
+/// pixel `q` that is not, the edge lies `c_p + c_q - 1/2` of the way from `p`'s centre to
+/// `q`'s, where `c` is how much of each pixel is the top face by its colour (the renderer
+/// averages an edge pixel's area, as a sensor does), against the colour of the pixel beyond
+/// `q`. Exact for an edge along the pixel grid; with too little contrast, midway.
+fn edge_samples(
+    view: &View,
+    frame: &Frame,
+    top: &[bool],
+    z_top: f64,
+    tol: f64,
+    albedo: [f64; 3],
+) -> Vec<Vector2<f64>> {
+    let lit = albedo.map(|a| a * shade_factor([0.0, 0.0, 1.0]));
     let (w, h) = (frame.width_px as i64, frame.height_px as i64);
     let camera_from_world = view.world_from_camera.inverse();
     let mut out = Vec::new();
@@ -176,8 +236,21 @@ fn edge_samples(view: &View, frame: &Frame, top: &[bool], z_top: f64, tol: f64) 
             if depth > 0.0 && depth < plane_depth - tol {
                 continue; // something in front hides the edge
             }
-            let mid: Point3<f64> = nalgebra::center(&inside, &outside);
-            out.push(Vector2::new(mid.x, mid.y));
+            let (bi, bj) = (ni + di, nj + dj);
+            let far = if bi >= 0 && bj >= 0 && bi < w && bj < h && !top[(bj * w + bi) as usize] {
+                (bj * w + bi) as usize
+            } else {
+                q
+            };
+            let outward = Vector3::new(outside.x - inside.x, outside.y - inside.y, 0.0);
+            let side = (outward.norm() > 0.0).then(|| outward.normalize()).filter(|n| {
+                // The camera sees the side below this edge.
+                n.dot(&(view.eye() - inside)) > 0.0
+            });
+            let side = side.map(|n| albedo.map(|a| a * shade_factor([n.x, n.y, 0.0])));
+            let e = edge_offset(frame.rgb[p], frame.rgb[q], frame.rgb[far], lit, side);
+            let at: Point3<f64> = inside + (outside - inside) * e;
+            out.push(Vector2::new(at.x, at.y));
         }
     }
     out
