@@ -5,12 +5,13 @@
 //! - The classes are `perception.classes`, or one per distinct cube colour, named by the
 //!   cube's colour word (`red1` gives `red`) or else the cube's name. A cube belongs to the
 //!   class nearest its `color_rgb`.
-//! - Within a class, detections and cubes are paired nearest first (horizontal distance from
-//!   where the controller last believed the cube to be: where it was last seen or put, or the
-//!   scene's position before the first look), a pair at most [`MATCH_GATE_M`] apart.
+//! - A class with one cube: its one detection is that cube. A class with several: detections
+//!   and cubes are paired nearest first (horizontal distance from where the controller last
+//!   saw or put the cube, or, before it has, where the scene file puts it), a pair at most
+//!   [`MATCH_GATE_M`] apart.
 //! - A cube not seen at a look is `unseen`, with the reason: it is never picked nor stacked
-//!   on, and the planner keeps it where it was last believed to be as an obstacle. The camera
-//!   never falls back to the truth.
+//!   on. The planner keeps it where it was last seen or put, as an obstacle; one never seen
+//!   is not in the planner's world at all. The camera never falls back to the truth.
 //! - A cube in the hand is not looked for: the controller holds it where it gripped it (the
 //!   planned grasp of its perceived pose), carried by the hand's measured motion.
 //!
@@ -46,8 +47,10 @@ pub(crate) struct Sight {
     /// Each cube's class.
     class_of: BTreeMap<String, usize>,
     background: [[f64; 3]; 4],
-    /// Where each cube is believed to be.
+    /// Where each cube was last seen or put.
     belief: BTreeMap<String, Isometry3<f64>>,
+    /// Where the scene file puts each cube: only to tell apart cubes of one class.
+    prior: BTreeMap<String, Isometry3<f64>>,
     /// The cube in the hand and its planned pose in the TCP frame.
     held: Option<(String, Isometry3<f64>)>,
     /// The last look.
@@ -106,7 +109,7 @@ impl Sight {
             .iter()
             .map(|(name, c)| (name.clone(), nearest_class(&classes, c.color_rgb)))
             .collect();
-        let belief = scene
+        let prior = scene
             .cubes
             .iter()
             .map(|(name, c)| {
@@ -123,7 +126,8 @@ impl Sight {
             classes,
             class_of,
             background: vision::Palette::new(BTreeMap::new()).background(),
-            belief,
+            belief: BTreeMap::new(),
+            prior,
             held: None,
             last: Look::default(),
         })
@@ -165,10 +169,11 @@ impl Sight {
                 if *class != detection.class {
                     continue;
                 }
-                let believed = self.belief[name].translation.vector;
+                let class_size = self.class_of.values().filter(|c| **c == self.class_of[name]).count();
+                let believed = self.belief.get(name).unwrap_or(&self.prior[name]);
                 let at = detection.world_from_cube.translation.vector;
-                let dist = (at - believed).xy().norm();
-                if dist <= MATCH_GATE_M {
+                let dist = (at - believed.translation.vector).xy().norm();
+                if class_size == 1 || dist <= MATCH_GATE_M {
                     pairs.push((dist, d, name));
                 }
             }
@@ -195,7 +200,7 @@ impl Sight {
                 .map(|r| format!("a {class} region of {} px: {}", r.pixels, r.why))
                 .collect();
             let why = if rejected.is_empty() {
-                format!("camera {} found no {class} cube within {MATCH_GATE_M} m of where it was believed to be", self.camera)
+                format!("camera {} found no {class} cube that could be it", self.camera)
             } else {
                 format!("camera {} did not make it out ({})", self.camera, rejected.join("; "))
             };
@@ -203,7 +208,8 @@ impl Sight {
         }
     }
 
-    /// The controller's view of every cube after the last look: seen, or believed.
+    /// The controller's view of the cubes after the last look: where each was last seen or
+    /// put (a cube never seen is absent).
     pub fn poses(&self) -> BTreeMap<String, Isometry3<f64>> {
         let mut poses = self.belief.clone();
         for (name, (pose, _)) in &self.last.seen {

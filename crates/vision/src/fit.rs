@@ -88,8 +88,13 @@ pub fn fit_cube(
     if count < MIN_TOP_PIXELS {
         return Err(FitFailure::NoTopFace);
     }
-    let samples = edge_samples(view, frame, &top, z_top, tol, albedo_rgb);
+    let mask = TopMask { top: &top, z_m: z_top, tolerance_m: tol };
+    let first = edge_samples(view, frame, &mask, albedo_rgb, None);
     let footprint_m = (view.eye().z - z_top).abs() / view.intrinsics.focal_px();
+    let first = fit_square(&first, footprint_m).ok_or(FitFailure::EdgesHidden)?;
+    // Again with the sides' shading from the fitted yaw (a turned cube's side is not square
+    // to the pixel grid).
+    let samples = edge_samples(view, frame, &mask, albedo_rgb, Some(first.yaw));
     let square = fit_square(&samples, footprint_m).ok_or(FitFailure::EdgesHidden)?;
     let centre = Vector3::new(square.centre.x, square.centre.y, z_top - square.size / 2.0);
     Ok(CubeFit {
@@ -202,14 +207,17 @@ const MIN_CONTRAST: f64 = 0.08;
 /// `q`'s, where `c` is how much of each pixel is the top face by its colour (the renderer
 /// averages an edge pixel's area, as a sensor does), against the colour of the pixel beyond
 /// `q`. Exact for an edge along the pixel grid; with too little contrast, midway.
+///
+/// The side below an edge faces the step's direction, or, given the cube's `yaw`, the one of
+/// its four sides nearest that direction.
 fn edge_samples(
     view: &View,
     frame: &Frame,
-    top: &[bool],
-    z_top: f64,
-    tol: f64,
+    mask: &TopMask<'_>,
     albedo: [f64; 3],
+    yaw: Option<f64>,
 ) -> Vec<Vector2<f64>> {
+    let (top, z_top, tol) = (mask.top, mask.z_m, mask.tolerance_m);
     let lit = albedo.map(|a| a * shade_factor([0.0, 0.0, 1.0]));
     let (w, h) = (frame.width_px as i64, frame.height_px as i64);
     let camera_from_world = view.world_from_camera.inverse();
@@ -243,7 +251,17 @@ fn edge_samples(
                 q
             };
             let outward = Vector3::new(outside.x - inside.x, outside.y - inside.y, 0.0);
-            let side = (outward.norm() > 0.0).then(|| outward.normalize()).filter(|n| {
+            let face = |n: Vector3<f64>| match yaw {
+                None => n,
+                Some(yaw) => (0..4)
+                    .map(|k| {
+                        let u = normal(yaw, k);
+                        Vector3::new(u.x, u.y, 0.0)
+                    })
+                    .max_by(|a, b| a.dot(&n).total_cmp(&b.dot(&n)))
+                    .unwrap_or(n),
+            };
+            let side = (outward.norm() > 0.0).then(|| face(outward.normalize())).filter(|n| {
                 // The camera sees the side below this edge.
                 n.dot(&(view.eye() - inside)) > 0.0
             });
@@ -254,6 +272,13 @@ fn edge_samples(
         }
     }
     out
+}
+
+/// The top face's pixels and its plane.
+struct TopMask<'a> {
+    top: &'a [bool],
+    z_m: f64,
+    tolerance_m: f64,
 }
 
 struct Square {

@@ -8,6 +8,7 @@
 //! `scenes/default.toml` with its URDF paths made absolute; URDF cases are `<case>.urdf`, derived
 //! from `assets/ur5/ur5.urdf` and given with `--set robot.urdf=...`.
 
+mod camera;
 mod case;
 mod cli;
 mod run;
@@ -32,6 +33,8 @@ fn catalogue() -> Vec<Case> {
         urdf::links_and_limits(),
         cli::command_line(),
         runs::failing(),
+        camera::cameras(),
+        camera::unseen(),
     ]
     .into_iter()
     .flatten()
