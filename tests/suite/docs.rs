@@ -19,7 +19,7 @@ fn leaves(value: &toml::Value, section: &str, out: &mut Vec<(String, String)>) {
                 match v {
                     toml::Value::Table(_) => {
                         let next = match section {
-                            "tables" | "cubes" => format!("{section}.NAME"),
+                            "tables" | "cubes" | "cameras" => format!("{section}.NAME"),
                             "" => k.clone(),
                             s => format!("{s}.{k}"),
                         };
@@ -49,8 +49,20 @@ fn every_scene_key_is_in_docs_scene_md() {
         &[],
     )
     .expect("the default scene loads");
+    // The camera scene, with every perception key given, has the keys a scene without a
+    // camera leaves out.
+    let camera = scene::Scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/camera.toml"),
+        &["perception.classes={ red = [0.85, 0.1, 0.1] }".to_string()],
+    )
+    .expect("the camera scene loads");
     // The resolved scene has every key with its default; the task keys of both kinds of place.
     let mut text = scene.to_toml_string();
+    text.push_str("\n");
+    let camera_text = camera.to_toml_string();
+    let camera_value: toml::Table = camera_text.parse().expect("the camera scene is TOML");
+    let mut camera_keys = Vec::new();
+    leaves(&toml::Value::Table(camera_value), "", &mut camera_keys);
     text.push_str("\n[[extra]]\n");
     let value = toml::Value::Table(
         text.parse::<toml::Table>()
@@ -58,6 +70,15 @@ fn every_scene_key_is_in_docs_scene_md() {
     );
     let mut keys = Vec::new();
     leaves(&value, "", &mut keys);
+    let camera_only: Vec<(String, String)> = camera_keys
+        .into_iter()
+        .filter(|k| !keys.contains(k))
+        .collect();
+    assert!(
+        camera_only.iter().any(|(s, _)| s == "cameras.NAME"),
+        "{camera_only:?}"
+    );
+    keys.extend(camera_only);
     let docs = doc("scene.md");
     let mut missing = Vec::new();
     for (section, key) in &keys {
@@ -93,6 +114,7 @@ fn every_scene_key_is_in_docs_scene_md() {
         "perturb",
         "tables.NAME",
         "cubes.NAME",
+        "cameras.NAME",
     ] {
         if !docs.contains(&format!("[{section}]")) && !docs.contains(&format!("`[{section}]`")) {
             missing.push(format!("section [{section}]"));

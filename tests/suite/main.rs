@@ -8,6 +8,7 @@ mod common;
 mod architecture;
 mod bad_inputs;
 mod bad_sweep_inputs;
+mod camera;
 mod cli;
 mod determinism;
 mod docs;

@@ -12,6 +12,8 @@
 //! - A cube not seen at a look is `unseen`, with the reason: it is never picked nor stacked
 //!   on. The planner keeps it where it was last seen or put, as an obstacle; one never seen
 //!   is not in the planner's world at all. The camera never falls back to the truth.
+//! - A cube the controller put down itself and cannot see now may still be stacked on, where
+//!   it put it (a stack's lower cube is often under the retreating hand).
 //! - A cube in the hand is not looked for: the controller holds it where it gripped it (the
 //!   planned grasp of its perceived pose), carried by the hand's measured motion.
 //!
@@ -53,6 +55,8 @@ pub(crate) struct Sight {
     prior: BTreeMap<String, Isometry3<f64>>,
     /// The cube in the hand and its planned pose in the TCP frame.
     held: Option<(String, Isometry3<f64>)>,
+    /// The cubes the controller has put down itself (it knows where it put them).
+    pub placed: std::collections::BTreeSet<String>,
     /// The last look.
     pub last: Look,
 }
@@ -129,6 +133,7 @@ impl Sight {
             belief: BTreeMap::new(),
             prior,
             held: None,
+            placed: Default::default(),
             last: Look::default(),
         })
     }
@@ -226,6 +231,7 @@ impl Sight {
     /// The held cube `name` was let go at `world_from_cube` (as the controller believes).
     pub fn release(&mut self, name: &str, world_from_cube: Isometry3<f64>) {
         self.held = None;
+        self.placed.insert(name.to_string());
         self.belief.insert(name.to_string(), world_from_cube);
         self.last.seen.remove(name);
     }

@@ -74,7 +74,9 @@ impl<P: Plant> Exec<'_, P> {
         });
         let mut needed = vec![name];
         if let Place::OnCube { on } = &task.place {
-            needed.push(on.as_str());
+            if !sight.placed.contains(on) {
+                needed.push(on.as_str());
+            }
         }
         for cube in needed {
             if let Some(why) = look.unseen.get(cube) {
