@@ -175,7 +175,10 @@ fn check_outputs(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.camera_images {
         std::fs::create_dir_all(dir).with_context(|| {
-            format!("--camera-images {}: cannot create the folder", dir.display())
+            format!(
+                "--camera-images {}: cannot create the folder",
+                dir.display()
+            )
         })?;
     }
     if let Some(dir) = &args.plots {
@@ -330,7 +333,11 @@ fn run(args: &Args) -> anyhow::Result<RunReport> {
             let mut ms: Vec<f64> = writer.wall_s().iter().map(|s| s * 1e3).collect();
             ms.sort_by(f64::total_cmp);
             let median = ms.get(ms.len() / 2).copied().unwrap_or(0.0);
-            tracing::info!("{} captures ({written} images in {}), {median:.2} ms each (median)", ms.len(), dir.display());
+            tracing::info!(
+                "{} captures ({written} images in {}), {median:.2} ms each (median)",
+                ms.len(),
+                dir.display()
+            );
             result
         }
         None if recording => run_scene_observed(&scene, args.seed, inner),

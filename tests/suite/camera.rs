@@ -108,8 +108,14 @@ fn a_scene_without_a_camera_reports_no_perception() {
     let dir = scratch("truth");
     let (code, text, stderr) = mission(&dir, "default", &["--mission", "segregation", "--quiet"]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(!text.contains("\"perception\""), "a truth run reports no perception");
-    assert!(!text.contains("cameras"), "the resolved scene has no cameras");
+    assert!(
+        !text.contains("\"perception\""),
+        "a truth run reports no perception"
+    );
+    assert!(
+        !text.contains("cameras"),
+        "the resolved scene has no cameras"
+    );
 }
 
 /// Decodes a PNG: width, height, colour type, bit depth and the bytes.
@@ -121,7 +127,13 @@ fn decode(path: &Path) -> (u32, u32, png::ColorType, png::BitDepth, Vec<u8>) {
     let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
     let info = reader.next_frame(&mut buf).expect("a frame");
     buf.truncate(info.buffer_size());
-    (info.width, info.height, info.color_type, info.bit_depth, buf)
+    (
+        info.width,
+        info.height,
+        info.color_type,
+        info.bit_depth,
+        buf,
+    )
 }
 
 #[test]
@@ -159,10 +171,17 @@ fn camera_images_are_pngs_of_the_declared_size_with_the_geometrys_depth() {
     rgb.sort();
     // One capture per simulated second, from the first step.
     let expected = f(&report["sim_time_s"]).floor() as usize;
-    assert!(rgb.len().abs_diff(expected) <= 1, "{} captures in {expected} s", rgb.len());
+    assert!(
+        rgb.len().abs_diff(expected) <= 1,
+        "{} captures in {expected} s",
+        rgb.len()
+    );
     let first = &rgb[0];
     let (w, h, color, depth, pixels) = decode(first);
-    assert_eq!((w, h, color, depth), (160, 120, png::ColorType::Rgb, png::BitDepth::Eight));
+    assert_eq!(
+        (w, h, color, depth),
+        (160, 120, png::ColorType::Rgb, png::BitDepth::Eight)
+    );
     // The table top straight below is lit from above: brighter than any of its sides.
     let centre = ((60 * 160 + 80) * 3) as usize;
     let top = scene::Scene::load(&repo().join("scenes/default.toml"), &[])
@@ -172,7 +191,10 @@ fn camera_images_are_pngs_of_the_declared_size_with_the_geometrys_depth() {
     assert!(pixels[centre] > 150, "{:?}", &pixels[centre..centre + 3]);
     let depth_path = PathBuf::from(first.to_string_lossy().replace("_rgb.png", "_depth.png"));
     let (dw, dh, dcolor, dbits, depth_bytes) = decode(&depth_path);
-    assert_eq!((dw, dh, dcolor, dbits), (160, 120, png::ColorType::Grayscale, png::BitDepth::Sixteen));
+    assert_eq!(
+        (dw, dh, dcolor, dbits),
+        (160, 120, png::ColorType::Grayscale, png::BitDepth::Sixteen)
+    );
     let at = |i: usize, j: usize| {
         let k = 2 * (j * 160 + i);
         u16::from_be_bytes([depth_bytes[k], depth_bytes[k + 1]])

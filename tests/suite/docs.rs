@@ -58,7 +58,7 @@ fn every_scene_key_is_in_docs_scene_md() {
     .expect("the camera scene loads");
     // The resolved scene has every key with its default; the task keys of both kinds of place.
     let mut text = scene.to_toml_string();
-    text.push_str("\n");
+    text.push('\n');
     let camera_text = camera.to_toml_string();
     let camera_value: toml::Table = camera_text.parse().expect("the camera scene is TOML");
     let mut camera_keys = Vec::new();

@@ -335,7 +335,8 @@ impl Observed<'_> {
         let seed = self.seed.rotate_left(32) ^ self.captures;
         self.captures += 1;
         let capture = self.cell.capture(self.scene, camera, seed)?;
-        self.observer.captured(&capture, wall.elapsed().as_secs_f64());
+        self.observer
+            .captured(&capture, wall.elapsed().as_secs_f64());
         Some(capture)
     }
 

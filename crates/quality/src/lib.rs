@@ -27,6 +27,9 @@
 //!   and the anchor thresholds were tuned on, [`TUNED_SEEDS`]);
 //! - `planning`: at least 99.5 % of the random scenes' missions are planned (none refused
 //!   before moving) and none touches anything; the planning queries' times are printed;
+//! - `perception`: over the random scenes' starts, a camera 1 m above the tables (320 x 240
+//!   px) finds the cubes from its pixels with a median error of at most 1 mm and 1 deg, and
+//!   sees at least 95 % of them;
 //! - `determinism`: the default scene run again in a second process gives the same state hash.
 //!
 //! Each check is a module that measures (runs scenes) and judges (reads reports) apart, so
@@ -40,6 +43,7 @@ mod error;
 mod fixtures;
 mod in_hand;
 mod options;
+mod perception;
 mod placement;
 mod planning;
 mod random;
@@ -53,12 +57,26 @@ pub use check::{Check, Outcome, Status};
 pub use error::QualityError;
 pub use in_hand::{IN_HAND_DEG, IN_HAND_M, IN_HAND_MARGIN, at_margin};
 pub use options::{FIRST_SEED, Options, TUNED_SEEDS, default_root, seeds_note};
+pub use perception::{PERCEPTION_DEG, PERCEPTION_MM, PERCEPTION_SEEN};
 pub use placement::PLACEMENT_M;
 pub use planning::PLANNING_RATE;
 pub use random::RANDOM_PASS_RATE;
 pub use thresholds::{THRESHOLD_LADDER, THRESHOLD_TOLERANCE};
 
 use options::load;
+
+/// The `perception` check alone (it is also part of [`run`]).
+pub fn perception_check(options: &Options) -> Result<Check, QualityError> {
+    let camera: Vec<String> = perception::CAMERA_SETS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let watched = load(options, "default.toml", &camera)?;
+    Ok(perception::judge(
+        &perception::measure(options, &watched),
+        &options.seeds(),
+    ))
+}
 
 /// Runs the suite.
 pub fn run(options: &Options) -> Result<Outcome, QualityError> {
@@ -101,6 +119,9 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
             .filter_map(|(seed, r)| Some((format!("random {seed}"), r.as_ref().ok()?))),
     );
     checks.push(in_hand::judge(labelled));
+
+    // Perception from pixels, at the random scenes' starts.
+    checks.push(perception_check(options)?);
 
     // Body order.
     checks.push(body_order::judge(&body_order::measure(options)?));

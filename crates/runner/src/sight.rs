@@ -146,11 +146,17 @@ impl Sight {
             ..Look::default()
         };
         let held = self.held.as_ref().map(|(n, _)| n.clone());
-        let cubes: Vec<String> = self.class_of.keys().filter(|n| Some(*n) != held.as_ref()).cloned().collect();
+        let cubes: Vec<String> = self
+            .class_of
+            .keys()
+            .filter(|n| Some(*n) != held.as_ref())
+            .cloned()
+            .collect();
         match plant.capture(&self.camera) {
             None => {
                 for name in cubes {
-                    look.unseen.insert(name, format!("camera {} gave no image", self.camera));
+                    look.unseen
+                        .insert(name, format!("camera {} gave no image", self.camera));
                 }
             }
             Some(capture) => {
@@ -174,7 +180,11 @@ impl Sight {
                 if *class != detection.class {
                     continue;
                 }
-                let class_size = self.class_of.values().filter(|c| **c == self.class_of[name]).count();
+                let class_size = self
+                    .class_of
+                    .values()
+                    .filter(|c| **c == self.class_of[name])
+                    .count();
                 let believed = self.belief.get(name).unwrap_or(&self.prior[name]);
                 let at = detection.world_from_cube.translation.vector;
                 let dist = (at - believed.translation.vector).xy().norm();
@@ -191,7 +201,8 @@ impl Sight {
             }
             used[d] = true;
             let detection = &found.found[d];
-            look.seen.insert(name.clone(), (detection.world_from_cube, detection.size_m));
+            look.seen
+                .insert(name.clone(), (detection.world_from_cube, detection.size_m));
         }
         for name in cubes {
             if look.seen.contains_key(name) {
@@ -205,9 +216,16 @@ impl Sight {
                 .map(|r| format!("a {class} region of {} px: {}", r.pixels, r.why))
                 .collect();
             let why = if rejected.is_empty() {
-                format!("camera {} found no {class} cube that could be it", self.camera)
+                format!(
+                    "camera {} found no {class} cube that could be it",
+                    self.camera
+                )
             } else {
-                format!("camera {} did not make it out ({})", self.camera, rejected.join("; "))
+                format!(
+                    "camera {} did not make it out ({})",
+                    self.camera,
+                    rejected.join("; ")
+                )
             };
             look.unseen.insert(name.clone(), why);
         }

@@ -62,9 +62,9 @@ mod keys;
 mod overrides;
 pub mod random;
 mod read;
-mod vision;
 mod valid;
 mod validate;
+mod vision;
 
 use std::collections::BTreeMap;
 use std::path::{Component, Path, PathBuf};
@@ -74,13 +74,13 @@ use serde::Serialize;
 pub use error::{Problem, SceneError};
 pub use overrides::split_key_value;
 pub use valid::ValidScene;
-pub use vision::{COLOR_WORDS, Camera, color_of_word, color_word};
+pub use validate::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
 pub use validate::{
     MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
     MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TCP_OFFSET_M, MAX_TIMEOUT_S,
     MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
-pub use validate::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
+pub use vision::{COLOR_WORDS, Camera, color_of_word, color_word};
 
 /// A scene: the cell (tables, cubes, robot, gripper), the numbers the simulation and
 /// controller use, and the missions to run. Its fields are public, so a `Scene` may have been

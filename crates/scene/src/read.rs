@@ -17,8 +17,8 @@ use toml::{Table as TomlTable, Value};
 
 use crate::keys;
 use crate::{
-    Camera, Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem, Robot,
-    Scene, Table, Task, VerdictRules,
+    Camera, Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem,
+    Robot, Scene, Table, Task, VerdictRules,
 };
 
 /// A scene read from TOML, and which of its parts could not be read.

@@ -67,7 +67,10 @@ pub fn color_word(name: &str) -> Option<&'static str> {
 
 /// The colour of the word `word` of [`COLOR_WORDS`].
 pub fn color_of_word(word: &str) -> Option<[f64; 3]> {
-    COLOR_WORDS.iter().find(|(w, _)| *w == word).map(|(_, c)| *c)
+    COLOR_WORDS
+        .iter()
+        .find(|(w, _)| *w == word)
+        .map(|(_, c)| *c)
 }
 
 #[cfg(test)]

@@ -17,7 +17,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut missing = 0;
     let mut rng = 12345u64;
     let mut next = || {
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (rng >> 11) as f64 / (1u64 << 53) as f64
     };
     for seed in 0..n {
@@ -42,7 +44,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let classes: Vec<vision::ColorClass> = scene
             .cubes
             .iter()
-            .map(|(name, c)| vision::ColorClass { name: name.clone(), rgb: c.color_rgb })
+            .map(|(name, c)| vision::ColorClass {
+                name: name.clone(),
+                rgb: c.color_rgb,
+            })
             .collect();
         let palette = sim::camera::palette_of(&scene);
         let found = vision::detect(&capture, &classes, &palette.background());
@@ -62,10 +67,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             size.push((d.size_m - scene.cubes[name].size_m).abs() * 1e3);
         }
     }
-    for (what, v) in [("position mm", &mut pos), ("yaw deg", &mut yaw), ("size mm", &mut size)] {
+    for (what, v) in [
+        ("position mm", &mut pos),
+        ("yaw deg", &mut yaw),
+        ("size mm", &mut size),
+    ] {
         v.sort_by(|a, b| a.total_cmp(b));
-        let at = |q: f64| v.get(((v.len() as f64 - 1.0) * q) as usize).copied().unwrap_or(f64::NAN);
-        println!("{what}: median {:.3}, p90 {:.3}, max {:.3}", at(0.5), at(0.9), at(1.0));
+        let at = |q: f64| {
+            v.get(((v.len() as f64 - 1.0) * q) as usize)
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        println!(
+            "{what}: median {:.3}, p90 {:.3}, max {:.3}",
+            at(0.5),
+            at(0.9),
+            at(1.0)
+        );
     }
     println!("missing {missing} of {}", n * 3);
     Ok(())

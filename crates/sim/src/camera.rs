@@ -26,7 +26,8 @@ impl Cell {
     pub fn camera_view(&self, camera: &Camera, seed: u64) -> Option<View> {
         let world_from_camera = if camera.mount == "wrist" {
             let [x, y, z] = camera.offset_m;
-            self.world_from_tool0() * Isometry3::from_parts(Translation3::new(x, y, z), Default::default())
+            self.world_from_tool0()
+                * Isometry3::from_parts(Translation3::new(x, y, z), Default::default())
         } else {
             vision::look_at(
                 Point3::from(camera.position_m),

@@ -93,8 +93,8 @@ impl Cell {
                     let Some(hit) = sampler.sample(i as u32, j as u32, 0.5, 0.5) else {
                         continue;
                     };
-                    let noisy =
-                        hit.depth_m + view.depth_noise_m * vision::noise::gaussian(view.seed, index);
+                    let noisy = hit.depth_m
+                        + view.depth_noise_m * vision::noise::gaussian(view.seed, index);
                     rgb_row[i] = vision::shade::shade(hit.albedo_rgb, hit.normal);
                     depth_row[i] = noisy.max(0.0) as f32;
                     surface_row[i] = (hit.target, hit.normal.map(|n| n as f32));
@@ -109,8 +109,7 @@ impl Cell {
             let here = surfaces[j * width + i];
             let differs = |q: usize| {
                 let there = surfaces[q];
-                there.0 != here.0
-                    || (0..3).map(|a| there.1[a] * here.1[a]).sum::<f32>() < 0.95
+                there.0 != here.0 || (0..3).map(|a| there.1[a] * here.1[a]).sum::<f32>() < 0.95
             };
             (i > 0 && differs(j * width + i - 1))
                 || (i + 1 < width && differs(j * width + i + 1))
@@ -268,8 +267,8 @@ impl Sampler<'_> {
                 let dv = (b as f32 + 0.5) / SUBPIXELS as f32;
                 if let Some(hit) = self.sample_among(i, j, du, dv, among) {
                     let k = vision::shade::shade_factor(hit.normal);
-                    for c in 0..3 {
-                        sum[c] += hit.albedo_rgb[c] * k;
+                    for (total, albedo) in sum.iter_mut().zip(hit.albedo_rgb) {
+                        *total += albedo * k;
                     }
                 }
             }
@@ -430,5 +429,10 @@ fn screen_rect(view: &View, aabb: &Aabb) -> Option<[u32; 4]> {
         return None;
     }
     let clamp = |x: f64, max: f64| x.floor().clamp(0.0, max - 1.0) as u32;
-    Some([clamp(lo[0], w), clamp(lo[1], h), clamp(hi[0], w), clamp(hi[1], h)])
+    Some([
+        clamp(lo[0], w),
+        clamp(lo[1], h),
+        clamp(hi[0], w),
+        clamp(hi[1], h),
+    ])
 }

@@ -18,7 +18,9 @@
 //!
 //! The yaw is returned in [-45, 45) degrees: a cube looks the same every quarter turn.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3,
+};
 
 use crate::camera::View;
 use crate::frame::Frame;
@@ -88,7 +90,11 @@ pub fn fit_cube(
     if count < MIN_TOP_PIXELS {
         return Err(FitFailure::NoTopFace);
     }
-    let mask = TopMask { top: &top, z_m: z_top, tolerance_m: tol };
+    let mask = TopMask {
+        top: &top,
+        z_m: z_top,
+        tolerance_m: tol,
+    };
     let first = edge_samples(view, frame, &mask, albedo_rgb, None);
     let footprint_m = (view.eye().z - z_top).abs() / view.intrinsics.focal_px();
     let first = fit_square(&first, footprint_m).ok_or(FitFailure::EdgesHidden)?;
@@ -113,7 +119,12 @@ pub fn fit_cube(
 /// always true for a near-black albedo, whose shading cannot be told.
 fn lit_from_above(albedo: [f64; 3]) -> impl Fn([u8; 3]) -> bool {
     let aa: f64 = albedo.iter().map(|a| a * a).sum();
-    let sides = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0]];
+    let sides = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
     let side = sides.iter().map(|n| shade_factor(*n)).fold(0.0, f64::max);
     let threshold = (shade_factor([0.0, 0.0, 1.0]) + side) / 2.0;
     move |rgb| {
@@ -162,7 +173,8 @@ fn top_height(view: &View, frame: &Frame, pixels: &[usize]) -> Option<f64> {
 fn edge_offset(p: [u8; 3], q: [u8; 3], far: [u8; 3], lit: [f64; 3], side: Option<[f64; 3]>) -> f64 {
     let unit = |c: [u8; 3]| c.map(|x| f64::from(x) / 255.0);
     let far = unit(far);
-    let distance = |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
+    let distance =
+        |a: [f64; 3], b: [f64; 3]| (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt();
     if distance(lit, far) < MIN_CONTRAST && side.is_none_or(|s| distance(lit, s) < MIN_CONTRAST) {
         return 0.5;
     }
@@ -261,10 +273,12 @@ fn edge_samples(
                     .max_by(|a, b| a.dot(&n).total_cmp(&b.dot(&n)))
                     .unwrap_or(n),
             };
-            let side = (outward.norm() > 0.0).then(|| face(outward.normalize())).filter(|n| {
-                // The camera sees the side below this edge.
-                n.dot(&(view.eye() - inside)) > 0.0
-            });
+            let side = (outward.norm() > 0.0)
+                .then(|| face(outward.normalize()))
+                .filter(|n| {
+                    // The camera sees the side below this edge.
+                    n.dot(&(view.eye() - inside)) > 0.0
+                });
             let side = side.map(|n| albedo.map(|a| a * shade_factor([n.x, n.y, 0.0])));
             let e = edge_offset(frame.rgb[p], frame.rgb[q], frame.rgb[far], lit, side);
             let at: Point3<f64> = inside + (outside - inside) * e;
@@ -324,7 +338,11 @@ fn fit_square(samples: &[Vector2<f64>], footprint_m: f64) -> Option<Square> {
     let mut used = samples.len();
     let mut seen = [true; 4];
     for iteration in 0..6 {
-        let gate = if iteration < 2 { f64::INFINITY } else { footprint_m.max(0.002) };
+        let gate = if iteration < 2 {
+            f64::INFINITY
+        } else {
+            footprint_m.max(0.002)
+        };
         // Each sample on its nearest edge.
         let mut rows: Vec<(usize, Vector2<f64>)> = Vec::new();
         for s in samples {

@@ -104,8 +104,9 @@ mod tests {
     #[test]
     fn depth_png_holds_millimetres_in_16_bits() {
         let mut frame = Frame::empty(3, 2);
-        frame.depth_m[frame.index(2, 1)] = 1.2345;
-        frame.rgb[frame.index(0, 0)] = [255, 0, 7];
+        let (last, first) = (frame.index(2, 1), frame.index(0, 0));
+        frame.depth_m[last] = 1.2345;
+        frame.rgb[first] = [255, 0, 7];
         let bytes = frame.depth_png().expect("encodes");
         let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
         let mut reader = decoder.read_info().expect("a PNG");

@@ -43,7 +43,11 @@ pub fn classify(frame: &Frame, classes: &[ColorClass], background: &[[f64; 3]]) 
                     best = (r, 0);
                 }
             }
-            if best.0 <= MAX_COLOR_RESIDUAL { best.1 } else { 0 }
+            if best.0 <= MAX_COLOR_RESIDUAL {
+                best.1
+            } else {
+                0
+            }
         })
         .collect()
 }
@@ -113,10 +117,12 @@ pub fn regions(labels: &[u16], width_px: u32, height_px: u32) -> Vec<Region> {
 pub fn labels_rgb(labels: &[u16], classes: &[ColorClass]) -> Vec<[u8; 3]> {
     labels
         .iter()
-        .map(|l| match l.checked_sub(1).and_then(|k| classes.get(usize::from(k))) {
-            Some(class) => class.rgb.map(|c| (c * 255.0).round() as u8),
-            None => [0, 0, 0],
-        })
+        .map(
+            |l| match l.checked_sub(1).and_then(|k| classes.get(usize::from(k))) {
+                Some(class) => class.rgb.map(|c| (c * 255.0).round() as u8),
+                None => [0, 0, 0],
+            },
+        )
         .collect()
 }
 

@@ -86,7 +86,10 @@ mod tests {
         let shades: Vec<f64> = faces.iter().map(|n| shade_factor(*n)).collect();
         for (a, x) in shades.iter().enumerate() {
             for y in &shades[a + 1..] {
-                assert!((x - y).abs() > 0.01 || (*x - AMBIENT).abs() < 1e-12, "{shades:?}");
+                assert!(
+                    (x - y).abs() > 0.01 || (*x - AMBIENT).abs() < 1e-12,
+                    "{shades:?}"
+                );
             }
         }
         assert!(shades[0] > 0.9);

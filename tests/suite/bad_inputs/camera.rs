@@ -9,27 +9,47 @@ pub fn cameras() -> Vec<Case> {
         set_case(
             "camera-resolution-zero",
             &["--set", "cameras.top.resolution_px=[0, 240]"],
-            &["{scene}:", "cameras.top.resolution_px[0]", "between 1 and 4096, got 0"],
+            &[
+                "{scene}:",
+                "cameras.top.resolution_px[0]",
+                "between 1 and 4096, got 0",
+            ],
         ),
         set_case(
             "camera-resolution-huge",
             &["--set", "cameras.top.resolution_px=[320, 5000]"],
-            &["{scene}:", "cameras.top.resolution_px[1]", "between 1 and 4096, got 5000"],
+            &[
+                "{scene}:",
+                "cameras.top.resolution_px[1]",
+                "between 1 and 4096, got 5000",
+            ],
         ),
         set_case(
             "camera-resolution-negative",
             &["--set", "cameras.top.resolution_px=[-320, 240]"],
-            &["{scene}:", "cameras.top.resolution_px[0]", "must not be negative"],
+            &[
+                "{scene}:",
+                "cameras.top.resolution_px[0]",
+                "must not be negative",
+            ],
         ),
         set_case(
             "camera-fov-too-wide",
             &["--set", "cameras.top.fov_deg=170"],
-            &["{scene}:", "cameras.top.fov_deg", "between 1.0 and 170.0 (exclusive)"],
+            &[
+                "{scene}:",
+                "cameras.top.fov_deg",
+                "between 1.0 and 170.0 (exclusive)",
+            ],
         ),
         set_case(
             "camera-fov-nan",
             &["--set", "cameras.top.fov_deg=nan"],
-            &["{scene}:", "cameras.top.fov_deg", "must be a finite number, got nan"],
+            &[
+                "{scene}:",
+                "cameras.top.fov_deg",
+                "must be a finite number, got nan",
+            ],
         ),
         set_case(
             "camera-inside-a-table",
@@ -49,7 +69,11 @@ pub fn cameras() -> Vec<Case> {
         set_case(
             "camera-depth-range-reversed",
             &["--set", "cameras.top.depth_range_m=[2.0, 1.0]"],
-            &["{scene}:", "cameras.top.depth_range_m", "near limit must be below"],
+            &[
+                "{scene}:",
+                "cameras.top.depth_range_m",
+                "near limit must be below",
+            ],
         ),
         set_case(
             "camera-looks-at-itself",
@@ -79,12 +103,21 @@ pub fn cameras() -> Vec<Case> {
                 "--set",
                 "perception.camera=\"side\"",
             ],
-            &["{scene}:", "perception.camera", "unknown camera \"side\"", "top"],
+            &[
+                "{scene}:",
+                "perception.camera",
+                "unknown camera \"side\"",
+                "top",
+            ],
         ),
         set_case(
             "perception-class-colour-out-of-range",
             &["--set", "perception.classes={ red = [1.5, 0.0, 0.0] }"],
-            &["{scene}:", "perception.classes.red[0]", "between 0.0 and 1.0"],
+            &[
+                "{scene}:",
+                "perception.classes.red[0]",
+                "between 0.0 and 1.0",
+            ],
         ),
     ]
 }

@@ -8,9 +8,9 @@ use nalgebra::Isometry3;
 use scene::{Place, Task};
 
 use super::{Exec, Stop};
+use crate::MissionError;
 use crate::failure::FailureKind;
 use crate::report::{PerceptionReport, TaskReport};
-use crate::MissionError;
 
 /// `yaw` folded into [-45, 45) degrees.
 fn quarter_deg(yaw_rad: f64) -> f64 {

@@ -37,17 +37,37 @@ pub(super) fn check(scene: &Scene, out: &mut Vec<Problem>) {
         }
         rule(out, at("fov_deg"), camera.fov_deg, Between(1.0, 170.0));
         let noise = camera.depth_noise_m;
-        rule(out, at("depth_noise_m"), noise, NonNegativeAtMost(MAX_DEPTH_NOISE_M));
+        rule(
+            out,
+            at("depth_noise_m"),
+            noise,
+            NonNegativeAtMost(MAX_DEPTH_NOISE_M),
+        );
         let [near, far] = camera.depth_range_m;
-        rule(out, keys::index(&at("depth_range_m"), 0), near, PositiveAtMost(MAX_DEPTH_RANGE_M));
-        rule(out, keys::index(&at("depth_range_m"), 1), far, PositiveAtMost(MAX_DEPTH_RANGE_M));
+        rule(
+            out,
+            keys::index(&at("depth_range_m"), 0),
+            near,
+            PositiveAtMost(MAX_DEPTH_RANGE_M),
+        );
+        rule(
+            out,
+            keys::index(&at("depth_range_m"), 1),
+            far,
+            PositiveAtMost(MAX_DEPTH_RANGE_M),
+        );
         if near >= far {
             out.push(Problem::new(
                 at("depth_range_m"),
                 format!("the near limit must be below the far one, got [{near}, {far}]"),
             ));
         }
-        rule(out, at("rate_hz"), camera.rate_hz, Within(0.0, MAX_CAMERA_RATE_HZ));
+        rule(
+            out,
+            at("rate_hz"),
+            camera.rate_hz,
+            Within(0.0, MAX_CAMERA_RATE_HZ),
+        );
         if camera.mount == "fixed" {
             fixed_pose(scene, &path, camera, out);
         }
