@@ -79,6 +79,61 @@ fn the_camera_scene_passes_from_pixels_alone_and_reports_what_the_camera_saw() {
 }
 
 #[test]
+fn a_mission_by_rule_sorts_what_the_camera_finds_and_stacks_one_colour() {
+    // A second red cube: both go to the left table as a stack, green to the right table.
+    let dir = scratch("rules");
+    let args = [
+        "--scene",
+        "scenes/camera.toml",
+        "--set",
+        "cubes.red2.position_m=[0.1, 0.37, 0.725]",
+        "--set",
+        "missions=[{ name = \"sort\", rules = [{ color = \"red\", table = \"left\", stack = true }, { color = \"green\", table = \"right\" }] }]",
+        "--quiet",
+    ];
+    let (code, text, stderr) = mission(&dir, "rules", &args);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Value = serde_json::from_str(&text).expect("a JSON report");
+    let all = tasks(&report);
+    let cubes: Vec<&str> = all
+        .iter()
+        .map(|t| t["cube"].as_str().expect("a cube"))
+        .collect();
+    assert_eq!(cubes, ["red1", "red2", "green_small"]);
+    let scene = scene::Scene::load(&repo().join("scenes/camera.toml"), &[]).expect("the scene");
+    let final_of = |name: &str| -> [f64; 3] {
+        let cube = report["missions"][0]["cubes"]
+            .as_array()
+            .expect("cubes")
+            .iter()
+            .find(|c| c["name"] == name)
+            .expect("the cube is judged");
+        let a = cube["final_m"].as_array().expect("final_m");
+        [f(&a[0]), f(&a[1]), f(&a[2])]
+    };
+    let left = &scene.tables["left"];
+    let [x1, y1, z1] = final_of("red1");
+    let [x2, y2, z2] = final_of("red2");
+    assert!((x1 - left.center_m[0]).abs() < left.size_m[0] / 2.0);
+    assert!((y1 - left.center_m[1]).abs() < left.size_m[1] / 2.0);
+    // red2 on red1: one cube's size higher, within the placement tolerance in xy.
+    assert!((x2 - x1).hypot(y2 - y1) < 0.005, "{x1} {y1} / {x2} {y2}");
+    assert!((z2 - z1 - scene.cubes["red1"].size_m).abs() < 0.003);
+    let right = &scene.tables["right"];
+    let [x3, y3, _] = final_of("green_small");
+    assert!((x3 - right.center_m[0]).abs() < right.size_m[0] / 2.0);
+    assert!((y3 - right.center_m[1]).abs() < right.size_m[1] / 2.0);
+    // The blue cube has no rule: it stays where it was.
+    assert_eq!(
+        report["missions"][0]["cubes"]
+            .as_array()
+            .expect("cubes")
+            .len(),
+        4
+    );
+}
+
+#[test]
 fn the_same_camera_scene_and_seed_give_the_same_report() {
     let dir = scratch("determinism");
     let args = ["--scene", "scenes/camera.toml", "--seed", "5", "--quiet"];

@@ -98,6 +98,9 @@ fn every_scene_key_is_in_docs_scene_md() {
         "offset_m",
         "name",
         "tasks",
+        "rules",
+        "color",
+        "stack",
     ] {
         if !docs.contains(&format!("`{key}`")) {
             missing.push(format!("missions.tasks.{key}"));

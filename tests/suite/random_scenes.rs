@@ -110,6 +110,7 @@ fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> ValidScene {
                 offset_m: [0.0, 0.0],
             })
             .collect(),
+        rules: Vec::new(),
     }];
     s.validated().expect("valid")
 }

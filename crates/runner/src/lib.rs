@@ -25,6 +25,7 @@ mod order;
 mod perturb;
 pub mod plan;
 mod report;
+mod rules;
 mod sight;
 mod support;
 mod watch;
@@ -47,6 +48,7 @@ pub use report::{
     CubeResult, Failure, GraspReport, MissionReport, PerceptionReport, TaskReport, TaskStatus,
     Verdict, short_number,
 };
+pub use rules::{SPOT_MARGIN_M, SPOT_SPACING_M};
 pub use sight::{MATCH_GATE_M, classes_of};
 pub use watch::{DROP_THRESHOLD_M, RELEASE_FALL_TOLERANCE_M, SLIP_THRESHOLD_M};
 
@@ -108,11 +110,25 @@ pub fn plan_mission<P: Plant>(
 ) -> Result<Result<MissionPlan, Failure>, MissionError> {
     check_cubes(plant, scene)?;
     let mut exec = Exec::new(plant, scene, model, options);
+    let mission = &expanded(&mut exec, mission)?;
     match preplan(&mut exec, mission) {
         Ok(plans) => Ok(Ok(plans)),
         Err(Stop::Failed(f)) => Ok(Err(f)),
         Err(Stop::Error(e)) => Err(e),
     }
+}
+
+/// `mission`, its rules (if it has any) made into tasks from a first look.
+fn expanded<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<Mission, MissionError> {
+    if mission.rules.is_empty() {
+        return Ok(mission.clone());
+    }
+    let seen = match exec.observed_poses() {
+        Ok(seen) => seen,
+        Err(Stop::Error(e)) => return Err(e),
+        Err(Stop::Failed(_)) => BTreeMap::new(),
+    };
+    Ok(rules::expand(exec.scene, mission, &seen))
 }
 
 /// The plans of a mission, in the order it is done.
@@ -180,6 +196,7 @@ pub fn run_mission<P: Plant>(
 ) -> Result<MissionReport, MissionError> {
     check_cubes(plant, scene)?;
     let mut exec = Exec::new(plant, scene, model, options);
+    let mission = &expanded(&mut exec, mission)?;
     let mut failures = Vec::new();
     let mut tasks: Vec<TaskReport> = mission
         .tasks

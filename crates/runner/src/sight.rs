@@ -61,31 +61,13 @@ pub(crate) struct Sight {
     pub last: Look,
 }
 
-/// The colour classes of `scene`: `perception.classes`, or one per distinct cube colour.
+/// The colour classes of `scene` ([`Scene::color_classes`]) as the perception takes them.
 pub fn classes_of(scene: &Scene) -> Vec<ColorClass> {
-    if !scene.perception.classes.is_empty() {
-        return scene
-            .perception
-            .classes
-            .iter()
-            .map(|(name, rgb)| ColorClass {
-                name: name.clone(),
-                rgb: *rgb,
-            })
-            .collect();
-    }
-    let mut classes: Vec<ColorClass> = Vec::new();
-    for (name, cube) in &scene.cubes {
-        if classes.iter().any(|c| c.rgb == cube.color_rgb) {
-            continue;
-        }
-        let word = scene::color_word(name).filter(|w| classes.iter().all(|c| c.name != *w));
-        classes.push(ColorClass {
-            name: word.map_or_else(|| name.clone(), str::to_string),
-            rgb: cube.color_rgb,
-        });
-    }
-    classes
+    scene
+        .color_classes()
+        .into_iter()
+        .map(|(name, rgb)| ColorClass { name, rgb })
+        .collect()
 }
 
 /// The class of `classes` nearest `rgb`.

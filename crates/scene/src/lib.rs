@@ -514,13 +514,31 @@ impl Cube {
     }
 }
 
-/// `[[missions]]`: a named sequence of tasks, run from the scene's start state.
+/// `[[missions]]`: a named sequence of tasks, run from the scene's start state; or rules that
+/// become tasks once the camera has looked.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mission {
     /// Unique, non-empty name; required.
     pub name: String,
-    /// The tasks in order; required, at least one.
+    /// The tasks in order; required, at least one, unless the mission has `rules`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub tasks: Vec<Task>,
+    /// Sorting rules instead of tasks: each cube found of a rule's colour goes to its table
+    /// (a free spot, or a stack). Empty (not written) for a mission of tasks.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rules: Vec<Rule>,
+}
+
+/// One sorting rule: `{ color = "red", table = "left" }`, or with `stack = true`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rule {
+    /// A colour class (`perception.classes`, or the cubes' colour classes: [`Scene::color_classes`]).
+    pub color: String,
+    /// The table the cubes of that colour go to.
+    pub table: String,
+    /// Whether they are stacked (the first on a free spot, each next on the one before); default
+    /// false: each on a free spot of its own.
+    pub stack: bool,
 }
 
 /// One pick-and-place: `{ cube = "red", table = "left" }` or `{ cube = "blue", on = "red" }`.
@@ -556,6 +574,44 @@ pub enum Place {
         /// The supporting cube's name; must name a cube other than the task's.
         on: String,
     },
+}
+
+impl Scene {
+    /// The colour classes perception sorts pixels into, by name: `perception.classes`, or one
+    /// per distinct cube `color_rgb` (in cube-name order), named by the first such cube's colour
+    /// word (`red1` gives `red`), or by its name when there is none or the word is taken.
+    pub fn color_classes(&self) -> Vec<(String, [f64; 3])> {
+        if !self.perception.classes.is_empty() {
+            return self
+                .perception
+                .classes
+                .iter()
+                .map(|(name, rgb)| (name.clone(), *rgb))
+                .collect();
+        }
+        let mut classes: Vec<(String, [f64; 3])> = Vec::new();
+        for (name, cube) in &self.cubes {
+            if classes.iter().any(|(_, rgb)| *rgb == cube.color_rgb) {
+                continue;
+            }
+            let word = color_word(name).filter(|w| classes.iter().all(|(n, _)| n != w));
+            classes.push((
+                word.map_or_else(|| name.clone(), str::to_string),
+                cube.color_rgb,
+            ));
+        }
+        classes
+    }
+
+    /// The class of [`Scene::color_classes`] nearest the colour of cube `name`.
+    pub fn class_of_cube(&self, name: &str) -> Option<String> {
+        let rgb = self.cubes.get(name)?.color_rgb;
+        let d = |c: &[f64; 3]| -> f64 { (0..3).map(|i| (c[i] - rgb[i]).powi(2)).sum() };
+        self.color_classes()
+            .into_iter()
+            .min_by(|a, b| d(&a.1).total_cmp(&d(&b.1)))
+            .map(|(name, _)| name)
+    }
 }
 
 impl Scene {

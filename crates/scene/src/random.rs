@@ -518,6 +518,7 @@ fn scene_of(
     scene.missions = vec![Mission {
         name: MISSION_NAME.to_string(),
         tasks,
+        rules: Vec::new(),
     }];
     scene.gripper.force_n = force_n;
     let name = match &base.source {

@@ -18,7 +18,7 @@ use toml::{Table as TomlTable, Value};
 use crate::keys;
 use crate::{
     Camera, Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem,
-    Robot, Scene, Table, Task, VerdictRules,
+    Robot, Rule, Scene, Table, Task, VerdictRules,
 };
 
 /// A scene read from TOML, and which of its parts could not be read.
@@ -142,8 +142,24 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
 
 fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
     let name = f.required::<String>("name", out).unwrap_or_default();
+    let by_rules = f.has("rules") && !f.has("tasks");
+    if f.has("rules") && f.has("tasks") {
+        out.push(Problem::new(
+            f.path.clone(),
+            "has both `tasks` and `rules`: give one",
+        ));
+    }
+    let rules = if f.has("rules") {
+        f.array_of_tables("rules", true, out)
+            .into_iter()
+            .map(|rule_fields| rule(rule_fields, out))
+            .collect()
+    } else {
+        f.known.push("rules");
+        Vec::new()
+    };
     let tasks = f
-        .array_of_tables("tasks", true, out)
+        .array_of_tables("tasks", !by_rules, out)
         .into_iter()
         .enumerate()
         .map(|(t, task_fields)| {
@@ -156,7 +172,19 @@ fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Probl
         })
         .collect();
     f.finish(out);
-    Mission { name, tasks }
+    Mission { name, tasks, rules }
+}
+
+fn rule(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Rule {
+    let color = f.required::<String>("color", out).unwrap_or_default();
+    let table = f.required::<String>("table", out).unwrap_or_default();
+    let stack = f.or("stack", false, out);
+    f.finish(out);
+    Rule {
+        color,
+        table,
+        stack,
+    }
 }
 
 fn task(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Task {

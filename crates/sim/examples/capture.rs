@@ -19,7 +19,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let camera = scene.perception.camera.clone();
     let cell = Cell::new(&scene)?;
     let t = Instant::now();
-    let n = 20;
+    // CAPTURES=N times the capture over N runs (default 20).
+    let n: u64 = std::env::var("CAPTURES").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
     let mut capture = None;
     for k in 0..n {
         capture = cell.capture(&scene, &camera, k);

@@ -116,3 +116,25 @@ fn the_perception_finds_every_cube_it_is_shown_within_a_millimetre() {
         assert!((d.size_m - s.cubes[&d.class].size_m).abs() < 1e-3);
     }
 }
+
+#[test]
+fn a_wrist_camera_rides_on_the_flange_and_looks_along_its_z_axis() {
+    let s = scene(&[
+        "cameras.hand.mount=\"wrist\"",
+        "cameras.hand.offset_m=[0.0, 0.08, 0.0]",
+    ]);
+    let cell = Cell::new(&s).expect("a cell");
+    let view = cell
+        .camera_view(&s.cameras["hand"], 0)
+        .expect("a wrist camera has a view");
+    let world_from_tool0 = cell.world_from_tool0();
+    let expected = world_from_tool0 * nalgebra::Point3::new(0.0, 0.08, 0.0);
+    assert!((view.eye() - expected).norm() < 1e-12);
+    let axis = view.world_from_camera.rotation * nalgebra::Vector3::z();
+    let flange_z = world_from_tool0.rotation * nalgebra::Vector3::z();
+    assert!((axis - flange_z).norm() < 1e-12);
+    // At home the flange looks down at the front table: the centre pixel sees something.
+    let capture = cell.capture(&s, "hand", 0).expect("a capture");
+    let centre = capture.frame.index(160, 120);
+    assert!(capture.frame.depth_m[centre] > 0.0);
+}

@@ -122,6 +122,45 @@ pub fn cameras() -> Vec<Case> {
     ]
 }
 
+/// Missions by rule that name what the scene does not have.
+pub fn rules() -> Vec<Case> {
+    vec![
+        set_case(
+            "rule-unknown-colour",
+            &[
+                "--set",
+                "missions=[{ name = \"sort\", rules = [{ color = \"purple\", table = \"left\" }] }]",
+            ],
+            &[
+                "{scene}:",
+                "missions[0].rules[0].color",
+                "unknown colour class \"purple\"",
+                "red",
+            ],
+        ),
+        set_case(
+            "rule-unknown-table",
+            &[
+                "--set",
+                "missions=[{ name = \"sort\", rules = [{ color = \"red\", table = \"shelf\" }] }]",
+            ],
+            &[
+                "{scene}:",
+                "missions[0].rules[0].table",
+                "unknown table \"shelf\"",
+            ],
+        ),
+        set_case(
+            "rule-and-tasks",
+            &[
+                "--set",
+                "missions=[{ name = \"sort\", tasks = [{ cube = \"red\", table = \"left\" }], rules = [{ color = \"red\", table = \"left\" }] }]",
+            ],
+            &["{scene}:", "missions[0]", "both `tasks` and `rules`"],
+        ),
+    ]
+}
+
 /// A camera that looks away from every cube: the first task's cube is not seen (exit 1).
 pub fn unseen() -> Vec<Case> {
     vec![failing_case(

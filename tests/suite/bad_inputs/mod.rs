@@ -34,6 +34,7 @@ fn catalogue() -> Vec<Case> {
         cli::command_line(),
         runs::failing(),
         camera::cameras(),
+        camera::rules(),
         camera::unseen(),
     ]
     .into_iter()

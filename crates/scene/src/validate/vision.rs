@@ -73,6 +73,29 @@ pub(super) fn check(scene: &Scene, out: &mut Vec<Problem>) {
         }
     }
     perception(scene, out);
+    rules(scene, out);
+}
+
+/// Every rule names a colour class and a table of the scene.
+fn rules(scene: &Scene, out: &mut Vec<Problem>) {
+    let classes: Vec<String> = scene.color_classes().into_iter().map(|(n, _)| n).collect();
+    for (m, mission) in scene.missions.iter().enumerate() {
+        for (r, rule) in mission.rules.iter().enumerate() {
+            let path = keys::index(&keys::join(&keys::index("missions", m), "rules"), r);
+            if !rule.color.is_empty() && !classes.contains(&rule.color) {
+                out.push(Problem::new(
+                    keys::join(&path, "color"),
+                    unknown("colour class", &rule.color, classes.iter()),
+                ));
+            }
+            if !rule.table.is_empty() && !scene.tables.contains_key(&rule.table) {
+                out.push(Problem::new(
+                    keys::join(&path, "table"),
+                    unknown("table", &rule.table, scene.tables.keys()),
+                ));
+            }
+        }
+    }
 }
 
 /// A fixed camera stands outside every table and looks somewhere.
