@@ -20,7 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cell = Cell::new(&scene)?;
     let t = Instant::now();
     // CAPTURES=N times the capture over N runs (default 20).
-    let n: u64 = std::env::var("CAPTURES").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
+    let n: u64 = std::env::var("CAPTURES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20);
     let mut capture = None;
     for k in 0..n {
         capture = cell.capture(&scene, &camera, k);

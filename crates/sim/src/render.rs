@@ -36,7 +36,7 @@ impl Cell {
     /// name, then tables, floor, robot and pads) shaded by [`vision::shade::shade`], its depth
     /// the z of the hit in the optical frame plus the view's Gaussian noise, 0 (and black)
     /// where the ray through its centre meets nothing within the depth range. Where a pixel
-    /// straddles two surfaces its colour is the average over its area (4 x 4 rays), as a
+    /// straddles two surfaces its colour is the average over its area (3 x 3 rays), as a
     /// sensor integrates it: an edge's place within the pixel shows in the blend. The depth is
     /// always the centre ray's.
     pub fn render(&self, view: &View, palette: &Palette) -> Frame {
@@ -205,8 +205,8 @@ const NEIGHBOURHOOD: [(i64, i64); 9] = [
 /// A pixel with no surface: no target, no normal.
 const NO_SURFACE: (usize, [f32; 3]) = (usize::MAX, [0.0; 3]);
 
-/// Rays per side of a pixel where it straddles two surfaces (16 rays).
-const SUBPIXELS: u32 = 4;
+/// Rays per side of a pixel where it straddles two surfaces (9 rays).
+const SUBPIXELS: u32 = 3;
 
 /// What a ray met.
 struct Hit {
