@@ -39,6 +39,30 @@ pub fn start_episode(
             },
         });
     };
+    // The episode perceives the truth (with the scene's noise) and steps a mission's tasks as
+    // written: a camera's perception or sorting rules would be silently replaced, so refuse.
+    let unsupported = if perturbed.perception.source != "truth" {
+        Some(format!(
+            "perception.source = \"{}\": the step-wise episode perceives only the truth (run it with `run` or `mission`)",
+            perturbed.perception.source
+        ))
+    } else if !chosen.rules.is_empty() {
+        Some(format!(
+            "missions.{}.rules: the step-wise episode needs a mission of tasks (run rules with `run` or `mission`)",
+            chosen.name
+        ))
+    } else {
+        None
+    };
+    if let Some(why) = unsupported {
+        return Err(RunError::Mission {
+            mission: chosen.name.clone(),
+            source: MissionError::InvalidScene {
+                why,
+                problems: Vec::new(),
+            },
+        });
+    }
     let cell = Cell::new(&perturbed)?;
     let model = controller_model(&perturbed, &cell)?;
     Episode::new(cell, &perturbed, chosen, model, &RunOptions { seed }).map_err(|source| {

@@ -176,6 +176,7 @@ impl<P: Plant> Episode<P> {
                     status: TaskStatus::NotAttempted,
                     plan: None,
                     grasp: None,
+                    perception: None,
                 })
                 .collect(),
             order: Vec::new(),
