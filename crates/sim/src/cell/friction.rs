@@ -266,6 +266,7 @@ mod tests {
             cube_friction: vec![0.5, 0.3],
             table_friction: vec![0.5, 0.1, 0.9],
             anchors: None,
+            self_pairs: super::super::self_pairs::SelfPairs::new(0.01),
         }
     }
 
