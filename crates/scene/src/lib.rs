@@ -171,16 +171,16 @@ section! {
         pub stack_pgs_iterations: usize = 8 => ranged(1, MAX_PGS_ITERATIONS),
         /// Solver substeps per step while the arm moves free: every cube asleep (still, so
         /// rapier leaves it out of the solve), the fingers still, no pad touching a cube and
-        /// no joint near its limit; default 2. Must be in 1..=1000. Equal to `solver_iterations`: off.
+        /// no joint near its limit; default 3. Must be in 1..=1000. Equal to `solver_iterations`: off.
         ///
-        /// Why: the arm's own motion (a multibody with position motors, reduced coordinates)
-        /// needs few substeps, and a sleeping cube is not integrated at all, so no cube's
-        /// physics depends on this count. Rapier rebuilds the arm's mass matrix every substep,
-        /// about half of a step's cost, and the free moves (to the pick, away from the place)
-        /// are much of a mission. A cube wakes as soon as anything makes a contact with it
-        /// (speculatively, within `prediction_distance_m`, a step or more before it touches),
-        /// and the next step is solved at `solver_iterations` again.
-        pub free_solver_iterations: usize = 2 => ranged(1, MAX_SOLVER_ITERATIONS),
+        /// Why: a sleeping cube is not integrated at all, so no cube's physics depends on this
+        /// count, and rapier rebuilds the arm's mass matrix every substep (half a step's cost).
+        /// A cube wakes as soon as anything makes a contact with it (speculatively, within
+        /// `prediction_distance_m`), and the next step is solved at `solver_iterations`. Why 3:
+        /// at 2 the arm arrived at a grasp a little differently, and a 2 kg cube at 1.1x
+        /// Coulomb's bound loaded one pad to 95 % of its cone (at 3, 4 and 8: 92-93 %; the
+        /// `payload_feedforward` test in tests/suite/grasp.rs).
+        pub free_solver_iterations: usize = 3 => ranged(1, MAX_SOLVER_ITERATIONS),
         /// Whether friction is also solved in the biased pass of each substep (rapier's
         /// `friction_in_bias_pass`); default true (rapier's default is false).
         ///
