@@ -204,14 +204,7 @@ pub fn run_mission<P: Plant>(
         .tasks
         .iter()
         .enumerate()
-        .map(|(i, t)| TaskReport {
-            task: i + 1,
-            cube: t.cube.clone(),
-            status: TaskStatus::NotAttempted,
-            plan: None,
-            grasp: None,
-            perception: None,
-        })
+        .map(|(i, t)| TaskReport::not_attempted(i + 1, &t.cube))
         .collect();
     let mut order = Vec::new();
     match preplan(&mut exec, mission) {

@@ -129,6 +129,21 @@ pub struct TaskReport {
     pub perception: Option<PerceptionReport>,
 }
 
+impl TaskReport {
+    /// Task `task` (1-based) of `cube`, before anything was tried: what every task's report
+    /// starts as, in the runner and in the step-wise episode alike.
+    pub fn not_attempted(task: usize, cube: &str) -> Self {
+        Self {
+            task,
+            cube: cube.to_string(),
+            status: TaskStatus::NotAttempted,
+            plan: None,
+            grasp: None,
+            perception: None,
+        }
+    }
+}
+
 /// A task's cube as the camera saw it when the task was planned, against the truth then.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PerceptionReport {

@@ -170,14 +170,7 @@ impl<P: Plant> Episode<P> {
                 .tasks
                 .iter()
                 .enumerate()
-                .map(|(i, t)| TaskReport {
-                    task: i + 1,
-                    cube: t.cube.clone(),
-                    status: TaskStatus::NotAttempted,
-                    plan: None,
-                    grasp: None,
-                    perception: None,
-                })
+                .map(|(i, t)| TaskReport::not_attempted(i + 1, &t.cube))
                 .collect(),
             order: Vec::new(),
             current: None,
