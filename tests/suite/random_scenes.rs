@@ -111,6 +111,7 @@ fn minimal(cubes: &[(&str, f64, f64)], tasks: &[(&str, &str)]) -> ValidScene {
             })
             .collect(),
         rules: Vec::new(),
+        inspect: None,
     }];
     s.validated().expect("valid")
 }

@@ -86,11 +86,12 @@ pub fn expand(
         name: mission.name.clone(),
         tasks,
         rules: Vec::new(),
+        inspect: None,
     }
 }
 
 /// The free spot of `table` nearest its centre, as an offset from it.
-fn free_spot(table: &scene::Table, taken: &[[f64; 2]]) -> Option<[f64; 2]> {
+pub(crate) fn free_spot(table: &scene::Table, taken: &[[f64; 2]]) -> Option<[f64; 2]> {
     let half = |i: usize| (table.size_m[i] / 2.0 - SPOT_MARGIN_M).max(0.0);
     let steps = |i: usize| (half(i) / SPOT_SPACING_M).floor() as i64;
     let mut spots: Vec<[f64; 2]> = Vec::new();

@@ -59,6 +59,8 @@ mod section;
 
 mod error;
 mod keys;
+mod line;
+mod mission;
 mod overrides;
 pub mod random;
 mod read;
@@ -72,6 +74,8 @@ use std::path::{Component, Path, PathBuf};
 use serde::Serialize;
 
 pub use error::{Problem, SceneError};
+pub use line::{Conveyor, Feeder, Piece};
+pub use mission::{Inspect, Mission, Place, Rule, Task};
 pub use overrides::split_key_value;
 pub use valid::ValidScene;
 pub use validate::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
@@ -110,8 +114,20 @@ pub struct Scene {
     pub cameras: BTreeMap<String, Camera>,
     /// The tables by name (`[tables.NAME]`, required, at least one).
     pub tables: BTreeMap<String, Table>,
-    /// The cubes by name (`[cubes.NAME]`, required).
+    /// The cubes by name (`[cubes.NAME]`; required, unless a feeder sends pieces). Not
+    /// written when there are none (a line's scene).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub cubes: BTreeMap<String, Cube>,
+    /// The belt conveyors by name (`[conveyors.NAME]`, optional). Each is also in
+    /// [`Scene::tables`] under its name (written only here).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub conveyors: BTreeMap<String, Conveyor>,
+    /// The feeders by name (`[feeders.NAME]`, optional).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub feeders: BTreeMap<String, Feeder>,
+    /// The pieces the feeders send, drawn once from them (`line`); not a scene key.
+    #[serde(skip)]
+    pub pieces: Vec<Piece>,
     /// The missions, in file order (`[[missions]]`, required, at least one).
     pub missions: Vec<Mission>,
     /// The file the scene came from (the `origin` given to [`Scene::from_toml_str`]).
@@ -527,106 +543,6 @@ impl Cube {
     }
 }
 
-/// `[[missions]]`: a named sequence of tasks, run from the scene's start state; or rules that
-/// become tasks once the camera has looked.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Mission {
-    /// Unique, non-empty name; required.
-    pub name: String,
-    /// The tasks in order; required, at least one, unless the mission has `rules`.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub tasks: Vec<Task>,
-    /// Sorting rules instead of tasks: each cube found of a rule's colour goes to its table
-    /// (a free spot, or a stack). Empty (not written) for a mission of tasks.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub rules: Vec<Rule>,
-}
-
-/// One sorting rule: `{ color = "red", table = "left" }`, or with `stack = true`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Rule {
-    /// A colour class (`perception.classes`, or the cubes' colour classes: [`Scene::color_classes`]).
-    pub color: String,
-    /// The table the cubes of that colour go to.
-    pub table: String,
-    /// Whether they are stacked (the first on a free spot, each next on the one before); default
-    /// false: each on a free spot of its own.
-    pub stack: bool,
-}
-
-/// One pick-and-place: `{ cube = "red", table = "left" }` or `{ cube = "blue", on = "red" }`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Task {
-    /// The cube to pick; required, must name a cube.
-    pub cube: String,
-    /// Where to put it: exactly one of `table` (with optional `at_m`) or `on`.
-    #[serde(flatten)]
-    pub place: Place,
-    /// 0 (default): released resting on the target; > 0: the gripper opens this high above the
-    /// resting pose (the seed's script dropped from 0.15 m). Must be >= 0.
-    pub release_height_m: f64,
-    /// Deliberate x, y error of the release point in the world frame; default [0, 0] m
-    /// (the stack-offset scene sets it to test what a misplaced cube does).
-    pub offset_m: [f64; 2],
-}
-
-/// Where a task puts its cube.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum Place {
-    /// On a table top: `table = "left"`, optionally `at_m = [dx, dy]`.
-    Table {
-        /// The table's name; must name a table.
-        table: String,
-        /// Target offset of the cube's centre from the table's centre; default [0, 0] m.
-        /// The whole cube must fit on the table top.
-        at_m: [f64; 2],
-    },
-    /// On top of another cube (centred on it, same yaw): `on = "red"`.
-    OnCube {
-        /// The supporting cube's name; must name a cube other than the task's.
-        on: String,
-    },
-}
-
-impl Scene {
-    /// The colour classes perception sorts pixels into, by name: `perception.classes`, or one
-    /// per distinct cube `color_rgb` (in cube-name order), named by the first such cube's colour
-    /// word (`red1` gives `red`), or by its name when there is none or the word is taken.
-    pub fn color_classes(&self) -> Vec<(String, [f64; 3])> {
-        if !self.perception.classes.is_empty() {
-            return self
-                .perception
-                .classes
-                .iter()
-                .map(|(name, rgb)| (name.clone(), *rgb))
-                .collect();
-        }
-        let mut classes: Vec<(String, [f64; 3])> = Vec::new();
-        for (name, cube) in &self.cubes {
-            if classes.iter().any(|(_, rgb)| *rgb == cube.color_rgb) {
-                continue;
-            }
-            let word = color_word(name).filter(|w| classes.iter().all(|(n, _)| n != w));
-            classes.push((
-                word.map_or_else(|| name.clone(), str::to_string),
-                cube.color_rgb,
-            ));
-        }
-        classes
-    }
-
-    /// The class of [`Scene::color_classes`] nearest the colour of cube `name`.
-    pub fn class_of_cube(&self, name: &str) -> Option<String> {
-        let rgb = self.cubes.get(name)?.color_rgb;
-        let d = |c: &[f64; 3]| -> f64 { (0..3).map(|i| (c[i] - rgb[i]).powi(2)).sum() };
-        self.color_classes()
-            .into_iter()
-            .min_by(|a, b| d(&a.1).total_cmp(&d(&b.1)))
-            .map(|(name, _)| name)
-    }
-}
-
 impl Scene {
     /// Reads, overrides and validates the scene file at `path`.
     ///
@@ -712,7 +628,12 @@ impl Scene {
             ),
             None => "# Resolved scene\n".to_string(),
         };
-        match toml::to_string(self) {
+        // A conveyor is written once, as a conveyor, not again as the table it also is.
+        let mut scene = self.clone();
+        scene
+            .tables
+            .retain(|name, _| !self.conveyors.contains_key(name));
+        match toml::to_string(&scene) {
             Ok(body) => header + &body,
             // Only a path that is not UTF-8 can fail here; say so rather than panic.
             Err(e) => format!("{header}# could not write the scene as TOML: {e}\n"),

@@ -184,7 +184,7 @@ mod error;
 mod fingers;
 mod layout;
 mod math;
-mod rng;
+pub(crate) mod rng;
 mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -519,6 +519,7 @@ fn scene_of(
         name: MISSION_NAME.to_string(),
         tasks,
         rules: Vec::new(),
+        inspect: None,
     }];
     scene.gripper.force_n = force_n;
     let name = match &base.source {

@@ -17,8 +17,8 @@ use toml::{Table as TomlTable, Value};
 
 use crate::keys;
 use crate::{
-    Camera, Cube, Gripper, Limits, Mission, Motion, Perception, Perturb, Physics, Place, Problem,
-    Robot, Rule, Scene, Table, Task, VerdictRules,
+    Camera, Conveyor, Cube, Feeder, Gripper, Inspect, Limits, Mission, Motion, Perception, Perturb,
+    Physics, Place, Problem, Robot, Rule, Scene, Table, Task, VerdictRules,
 };
 
 /// A scene read from TOML, and which of its parts could not be read.
@@ -101,8 +101,35 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
         }
     }
 
+    let mut conveyors = BTreeMap::new();
+    for (name, f) in top.optional_map("conveyors", out) {
+        let conveyor = Conveyor::read(f, out);
+        if tables.contains_key(&name) {
+            out.push(Problem::new(
+                keys::join("conveyors", &name),
+                format!(
+                    "a table is named {} too: give the conveyor its own name",
+                    keys::key(&name)
+                ),
+            ));
+        } else {
+            tables.insert(name.clone(), conveyor.table());
+        }
+        conveyors.insert(name, conveyor);
+    }
+    let mut feeders = BTreeMap::new();
+    for (name, f) in top.optional_map("feeders", out) {
+        feeders.insert(name, Feeder::read(f, out));
+    }
+
+    // A line's feeders may be all the cubes a scene has.
+    let cube_map = if feeders.is_empty() || top.has("cubes") {
+        top.map("cubes", out)
+    } else {
+        top.optional_map("cubes", out)
+    };
     let mut cubes = BTreeMap::new();
-    for (name, f) in top.map("cubes", out) {
+    for (name, f) in cube_map {
         let before = out.len();
         let cube = Cube::read(f, &name, out);
         cubes.insert(name.clone(), cube);
@@ -120,7 +147,7 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
 
     top.finish(out);
 
-    Parsed {
+    let mut parsed = Parsed {
         scene: Scene {
             physics,
             robot,
@@ -133,22 +160,34 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
             cameras,
             tables,
             cubes,
+            conveyors,
+            feeders,
+            pieces: Vec::new(),
             missions,
             source: None,
         },
         broken,
-    }
+    };
+    parsed.scene.pieces = crate::line::pieces(&parsed.scene);
+    parsed
 }
 
 fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
     let name = f.required::<String>("name", out).unwrap_or_default();
-    let by_rules = f.has("rules") && !f.has("tasks");
-    if f.has("rules") && f.has("tasks") {
+    let given = ["tasks", "rules", "inspect"].map(|k| f.has(k));
+    let by_rules = !given[0] && (given[1] || given[2]);
+    if given.iter().filter(|g| **g).count() > 1 {
         out.push(Problem::new(
             f.path.clone(),
-            "has both `tasks` and `rules`: give one",
+            "has more than one of `tasks`, `rules` and `inspect`: give one",
         ));
     }
+    let inspect = if given[2] {
+        f.section("inspect", true, out).map(|i| inspect(i, out))
+    } else {
+        f.known.push("inspect");
+        None
+    };
     let rules = if f.has("rules") {
         f.array_of_tables("rules", true, out)
             .into_iter()
@@ -172,7 +211,30 @@ fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Probl
         })
         .collect();
     f.finish(out);
-    Mission { name, tasks, rules }
+    Mission {
+        name,
+        tasks,
+        rules,
+        inspect,
+    }
+}
+
+fn inspect(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Inspect {
+    let feeder = f.required::<String>("feeder", out).unwrap_or_default();
+    let good_table = f.required::<String>("good_table", out).unwrap_or_default();
+    let defective_table = f
+        .required::<String>("defective_table", out)
+        .unwrap_or_default();
+    let pick_zone_m = f.or("pick_zone_m", Inspect::DEFAULT_PICK_ZONE_M, out);
+    let look_period_s = f.or("look_period_s", Inspect::DEFAULT_LOOK_PERIOD_S, out);
+    f.finish(out);
+    Inspect {
+        feeder,
+        good_table,
+        defective_table,
+        pick_zone_m,
+        look_period_s,
+    }
 }
 
 fn rule(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Rule {

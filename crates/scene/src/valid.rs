@@ -63,7 +63,9 @@ impl TryFrom<Scene> for ValidScene {
 impl Scene {
     /// Validates the scene as [`Scene::validate`] does and, if it passes, says so in its type.
     /// The error is [`Scene::validate`]'s.
-    pub fn validated(self) -> Result<ValidScene, SceneError> {
+    pub fn validated(mut self) -> Result<ValidScene, SceneError> {
+        // The feeders' pieces follow an edited feeder.
+        self.pieces = crate::line::pieces(&self);
         self.validate()?;
         Ok(ValidScene::checked(self))
     }

@@ -8,6 +8,7 @@ use crate::keys;
 use crate::read::{Broken, number};
 use crate::{Cube, Place, Problem, Scene, Table};
 
+mod line;
 mod ranges;
 mod vision;
 
@@ -31,10 +32,13 @@ pub const OVERLAP_EPSILON_M: f64 = 1e-6;
 /// All range and semantic checks. Parts listed in `broken` are skipped where their placeholder
 /// values would only cause follow-on problems.
 pub(crate) fn check(scene: &Scene, broken: &Broken, out: &mut Vec<Problem>) {
+    let before = out.len();
     ranges(scene, out);
     vision::check(scene, out);
+    line::check(scene, out);
     layout(scene, broken, out);
     missions(scene, broken, out);
+    line::rename_conveyor_tables(scene, &mut out[before..]);
 }
 
 /// Each URDF named by the scene must be an existing file. A problem of its own, so that a
