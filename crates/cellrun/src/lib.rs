@@ -436,6 +436,9 @@ impl Plant for Observed<'_> {
     fn world_from_base(&self) -> Isometry3<f64> {
         Plant::world_from_base(&self.cell)
     }
+    fn run_conveyor(&mut self, name: &str, running: bool) -> bool {
+        Plant::run_conveyor(&mut self.cell, name, running)
+    }
     fn phase(&mut self, task: usize, phase: &str) {
         self.observer.phase(task, phase);
     }

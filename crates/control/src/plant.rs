@@ -169,6 +169,11 @@ pub trait Plant {
     fn capture(&mut self, _camera: &str) -> Option<vision::Capture> {
         None
     }
+    /// Starts (`running`) or stops the conveyor `name`; false if the plant has no such
+    /// conveyor (the default: a plant without conveyors).
+    fn run_conveyor(&mut self, _name: &str, _running: bool) -> bool {
+        false
+    }
     /// The controller entered `phase` of task `task` (1-based): for recorders and logs. The
     /// default ignores it.
     fn phase(&mut self, _task: usize, _phase: &str) {}

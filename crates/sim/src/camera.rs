@@ -7,12 +7,11 @@ use vision::{Capture, Intrinsics, Palette, View};
 
 use crate::Cell;
 
-/// The albedo of every body of `scene`: the cubes' `color_rgb`, the fixed colours of the rest.
+/// The albedo of every body of `scene`: the cubes' (and the feeders' pieces') `color_rgb`, the fixed colours of the rest.
 pub fn palette_of(scene: &Scene) -> Palette {
     Palette::new(
-        scene
-            .cubes
-            .iter()
+        (scene.cubes.iter())
+            .chain(scene.pieces.iter().map(|p| (&p.name, &p.cube)))
             .map(|(name, cube)| (name.clone(), cube.color_rgb))
             .collect(),
     )

@@ -63,6 +63,9 @@ impl Plant for Cell {
         Some(Cell::robot_shapes(self, model, gripper_width_m))
     }
 
+    fn run_conveyor(&mut self, name: &str, running: bool) -> bool {
+        self.set_conveyor(name, running)
+    }
     fn world_from_base(&self) -> Isometry3<f64> {
         Cell::world_from_base(self)
     }

@@ -154,6 +154,9 @@ impl Cell {
             let Some(body) = collider.parent().and_then(|p| world.bodies.get(p)) else {
                 continue;
             };
+            if !body.is_enabled() {
+                continue; // a feeder's piece not sent yet
+            }
             let body_pose = *body.position();
             let world_from_shape = match collider.position_wrt_parent() {
                 Some(rel) => body_pose * *rel,

@@ -151,8 +151,7 @@ fn color_of(
 ) -> [f64; 3] {
     if let Some(cube) = name.strip_prefix("cube ") {
         return scene
-            .cubes
-            .get(cube)
+            .cube(cube)
             .map(|c| c.color_rgb)
             .unwrap_or(UNKNOWN_CUBE_RGB);
     }

@@ -175,7 +175,10 @@ fn insert_cubes(
     order: &BuildOrder,
     body_names: &mut HashMap<RigidBodyHandle, String>,
 ) -> Vec<CubeBody> {
-    let mut indexed: Vec<_> = scene.cubes.iter().enumerate().collect();
+    // The feeders' pieces come after the cubes, each disabled (out of the world: no contact,
+    // no solve, not seen) until its feeder sends it (`super::line`).
+    let pieces = scene.pieces.iter().map(|p| (&p.name, &p.cube));
+    let mut indexed: Vec<_> = scene.cubes.iter().chain(pieces).enumerate().collect();
     if order.cubes_reversed {
         indexed.reverse();
     }
@@ -191,8 +194,12 @@ fn insert_cubes(
         // go, mid-slide on a slope steeper than its friction (a real slide, not a rest), and
         // judged `at_rest`. Here a cube sleeps below 1 mm/s and 0.01 rad/s: half the verdict's
         // default rest speed, so whatever the judge would call moving stays awake.
-        let body =
-            world.insert_body(RigidBodyBuilder::dynamic().pose(pose_from_iso(&world_from_cube)));
+        let present = scene.cubes.contains_key(name);
+        let body = world.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(pose_from_iso(&world_from_cube))
+                .enabled(present),
+        );
         if let Some(b) = world.bodies.get_mut(body) {
             b.activation_mut().normalized_linear_threshold = CUBE_SLEEP_SPEED_M_S;
             b.activation_mut().angular_threshold = CUBE_SLEEP_RATE_RAD_S;
@@ -214,8 +221,13 @@ fn insert_cubes(
             size_m: cube.size_m,
         });
     }
-    // Kept in scene order for lookups and hashes.
-    cubes.sort_by_key(|c| scene.cubes.keys().position(|k| *k == c.name));
+    // Kept in scene order (the pieces last) for lookups and hashes.
+    let order: Vec<&String> = scene
+        .cubes
+        .keys()
+        .chain(scene.pieces.iter().map(|p| &p.name))
+        .collect();
+    cubes.sort_by_key(|c| order.iter().position(|k| **k == c.name));
     cubes
 }
 
@@ -303,13 +315,17 @@ impl Cell {
             world,
             materials: Materials {
                 pad_friction: scene.gripper.pad_friction,
-                cube_friction: scene.cubes.values().map(|c| c.friction).collect(),
+                cube_friction: (scene.cubes.values())
+                    .chain(scene.pieces.iter().map(|p| &p.cube))
+                    .map(|c| c.friction)
+                    .collect(),
                 table_friction: scene.tables.values().map(|t| t.friction).collect(),
                 anchors: scene
                     .physics
                     .pad_friction_anchors
                     .then(|| PadAnchors::new(scene.physics.dt_s)),
                 self_pairs: super::self_pairs::SelfPairs::new(scene.physics.prediction_distance_m),
+                belt_velocity: vec![None; scene.tables.len()],
             },
             step: 0,
             arm: Arm::new(arm_joints, &urdfs.arm_chain, &scene.robot),
@@ -331,7 +347,9 @@ impl Cell {
                 free_substeps: scene.physics.free_solver_iterations,
             },
             level_steps: [0; 3],
+            line: super::line::Line::default(),
         };
+        cell.line = super::line::Line::new(scene, &cell.fixtures, &cell.cubes);
         cell.prepare_multibody(scene)?;
         Ok(cell)
     }

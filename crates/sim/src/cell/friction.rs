@@ -52,6 +52,8 @@ pub(super) struct Materials {
     pub anchors: Option<PadAnchors>,
     /// The robot-robot pairs the narrow phase may skip (`super::self_pairs`).
     pub self_pairs: super::self_pairs::SelfPairs,
+    /// Each table's belt velocity while its belt runs (`super::line`), by table index.
+    pub belt_velocity: Vec<Option<Vector>>,
 }
 
 /// A pad-cube contact drifts at most this far from its anchor before the anchor lets go, m: a
@@ -247,8 +249,20 @@ impl PhysicsHooks for Materials {
             _ => None,
         };
         let key = (context.collider1, context.collider2);
+        // A running belt under a cube: its surface moves (the cube is body 2 of the pair's
+        // relative velocity when the belt is body 1).
+        let belt = match (a, b) {
+            (Material::Table(t), Material::Cube(_)) => self.belt_velocity[t],
+            (Material::Cube(_), Material::Table(t)) => self.belt_velocity[t].map(|v| -v),
+            _ => None,
+        };
         if let Some(rigid) = context.rigid_mut() {
             *rigid.friction = mu;
+            if let Some(v) = belt {
+                for contact in rigid.solver_contacts.iter_mut() {
+                    contact.tangent_velocity = v;
+                }
+            }
             if let (true, Some(anchors), Some(poses)) = (pad_cube, &self.anchors, poses) {
                 anchors.hold(key, poses, rigid);
             }
@@ -267,6 +281,7 @@ mod tests {
             table_friction: vec![0.5, 0.1, 0.9],
             anchors: None,
             self_pairs: super::super::self_pairs::SelfPairs::new(0.01),
+            belt_velocity: vec![None; 3],
         }
     }
 

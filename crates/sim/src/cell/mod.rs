@@ -11,7 +11,8 @@
 //! - `friction`: the materials and the contact hook that gives each pair its friction;
 //! - `observe`: poses, cubes and the robot's shapes for planning;
 //! - `contacts`: pad forces, touching pairs and contact forces on the robot;
-//! - `hash`: the state hash.
+//! - `hash`: the state hash;
+//! - `line`: the conveyors' belts and the feeders.
 
 mod arm;
 mod build;
@@ -20,6 +21,7 @@ mod friction;
 mod gripper;
 mod hash;
 mod joint;
+mod line;
 mod observe;
 mod robot;
 mod self_pairs;
@@ -88,6 +90,8 @@ pub struct Cell {
     warnings: Vec<String>,
     /// The first command refused since the last step.
     refused: Option<RefusedCommand>,
+    /// The belts and feeders (`line`).
+    line: line::Line,
 }
 
 fn dyn_err(body: &str, message: impl Into<String>) -> SimError {
@@ -187,6 +191,7 @@ impl Cell {
         if let Some(anchors) = &mut self.materials.anchors {
             anchors.step = self.step;
         }
+        self.run_line();
         let level = self.solver_level(limits_armed);
         let sweeps = self.sweeps;
         let (substeps, pgs) = match level {
@@ -216,10 +221,11 @@ impl Cell {
             return SolverLevel::Contact;
         }
         let bodies = &self.world.bodies;
-        let asleep = self
-            .cubes
-            .iter()
-            .all(|c| bodies.get(c.body).is_none_or(|b| b.is_sleeping()));
+        let asleep = self.cubes.iter().all(|c| {
+            bodies
+                .get(c.body)
+                .is_none_or(|b| b.is_sleeping() || !b.is_enabled())
+        });
         let fingers_still = self.gripper_width_rate_m_s().abs() < FREE_FINGER_RATE_M_S;
         if asleep && fingers_still && !limits_armed {
             return SolverLevel::Free;

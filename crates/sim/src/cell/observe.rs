@@ -45,9 +45,11 @@ impl Cell {
 
     /// Ground-truth pose of a cube (`world_from_cube`), if it exists. Read only: nothing in
     /// this crate's public API writes cube state.
+    /// A feeder's piece not sent yet has none.
     pub fn cube_pose(&self, name: &str) -> Option<Isometry3<f64>> {
-        let cube = self.cubes.iter().find(|c| c.name == name)?;
-        Some(self.body_pose(cube.body))
+        let index = self.cubes.iter().position(|c| c.name == name)?;
+        self.cube_present(index)
+            .then(|| self.body_pose(self.cubes[index].body))
     }
 
     /// A cube's linear and angular speed (m/s, rad/s).
