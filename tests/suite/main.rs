@@ -18,6 +18,7 @@ mod grasp;
 mod grasp_order;
 mod heavy_stack;
 mod held_load;
+mod inspection;
 mod kin_cli;
 mod missions;
 mod other_arms;

@@ -9,6 +9,36 @@ use runner::{Failure, MissionPlan};
 
 use crate::RunReport;
 
+/// An inspection's counts, then one line per piece: what it was, what the camera saw, where
+/// it went and where it ended.
+fn inspection_lines(out: &mut String, line: &runner::InspectionReport) {
+    let _ = writeln!(
+        out,
+        "  inspection {}: {} pieces, {} fed: {} sorted right, {} sorted wrong, {} missed",
+        line.feeder, line.pieces, line.fed, line.sorted_right, line.sorted_wrong, line.missed
+    );
+    for r in &line.results {
+        let truth = r
+            .defect
+            .as_deref()
+            .map_or("good".to_string(), |d| format!("defective ({d})"));
+        let seen = match (&r.seen_as, &r.seen_class, r.seen_size_m) {
+            (Some(as_), Some(class), Some(size)) => {
+                format!("seen {as_} ({class}, {:.1} mm)", size * 1e3)
+            }
+            _ => "not judged".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "  piece {}: {truth}, {seen}, sent to {}, ended on {}: {}",
+            r.name,
+            r.sent_to.as_deref().unwrap_or("-"),
+            r.ended_on.as_deref().unwrap_or("none"),
+            r.outcome
+        );
+    }
+}
+
 /// The report as the table `mission` prints before its verdict: per mission its verdict,
 /// one row per cube, one line per grasp and per failure; then the simulated and wall times.
 pub fn report_table(report: &RunReport) -> String {
@@ -66,6 +96,9 @@ pub fn report_table(report: &RunReport) -> String {
                     ", over the grip's budget even at the slowest"
                 }
             );
+        }
+        if let Some(line) = &m.inspection {
+            inspection_lines(&mut out, line);
         }
         for f in &m.failures {
             let _ = writeln!(

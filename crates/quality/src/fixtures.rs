@@ -26,6 +26,7 @@ pub fn report(cubes: Vec<CubeResult>, tasks: Vec<TaskReport>, failures: Vec<Fail
             sim_time_s: 10.0,
             steps: 1200,
             order: vec![1],
+            inspection: None,
         }],
         sim_time_s: 10.0,
         wall_time_s: 0.1,

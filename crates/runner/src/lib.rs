@@ -21,6 +21,7 @@ mod clearance;
 pub mod episode;
 mod execute;
 mod failure;
+mod inspect;
 mod judge;
 mod order;
 mod perturb;
@@ -43,6 +44,7 @@ use crate::execute::{Exec, Stop};
 pub use episode::{Episode, EpisodeAction, EpisodeObservation, EpisodeStatus};
 pub use execute::{ARRIVAL_TOLERANCE_RAD, GRIP_SETTLE_S, GRIPPER_TIMEOUT_S, MOVE_SETTLE_S};
 pub use failure::FailureKind;
+pub use inspect::{InspectionReport, PieceResult, STOP_SETTLE_S};
 pub use judge::tilt_deg;
 pub use perturb::{MAX_PERTURB_DRAWS, perturbed};
 pub use plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, TaskPlan};
@@ -111,6 +113,13 @@ pub fn plan_mission<P: Plant>(
     options: &RunOptions,
 ) -> Result<Result<MissionPlan, Failure>, MissionError> {
     check_cubes(plant, scene)?;
+    if mission.inspect.is_some() {
+        // An inspection is planned piece by piece, as each is seen.
+        return Ok(Ok(MissionPlan {
+            order: Vec::new(),
+            plans: Vec::new(),
+        }));
+    }
     let mut exec = Exec::new(plant, scene, model, options);
     let mission = &expanded(&mut exec, mission)?;
     match preplan(&mut exec, mission) {
@@ -197,6 +206,9 @@ pub fn run_mission<P: Plant>(
     options: &RunOptions,
 ) -> Result<MissionReport, MissionError> {
     check_cubes(plant, scene)?;
+    if let Some(inspect) = &mission.inspect {
+        return inspect::run(plant, scene, mission, inspect, model, options);
+    }
     let mut exec = Exec::new(plant, scene, model, options);
     let mission = &expanded(&mut exec, mission)?;
     let mut failures = Vec::new();
@@ -282,6 +294,7 @@ pub fn run_mission<P: Plant>(
         sim_time_s: exec.plant.time_s() - exec.t0_s,
         steps: exec.steps,
         order,
+        inspection: None,
     })
 }
 

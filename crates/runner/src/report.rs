@@ -194,6 +194,10 @@ pub struct MissionReport {
     /// where a task had to wait for a later one (its target occupied, or its cube carrying a
     /// cube that the later task moves); empty when the mission was refused before it moved.
     pub order: Vec<usize>,
+    /// An inspection line's counts and pieces (`inspect` missions only; not written
+    /// otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inspection: Option<crate::InspectionReport>,
 }
 
 /// `x` with at most two decimals and no trailing zeros (20 -> "20", 9.530999 -> "9.53"), for

@@ -635,6 +635,7 @@ impl<P: Plant> Episode<P> {
             sim_time_s: now,
             steps: self.steps,
             order: self.order.clone(),
+            inspection: None,
         });
         Ok(EpisodeStatus::Finished)
     }
