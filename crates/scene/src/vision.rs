@@ -10,7 +10,8 @@ section! {
     /// x to the right of the image, y down, z out of the lens along the view.
     pub struct Camera {
         /// `"fixed"` (default: at `position_m`, looking at `look_at_m`) or `"wrist"` (on the
-        /// arm's flange at `offset_m`, looking along the flange's z axis).
+        /// arm's flange at `offset_m`, turned by `rpy_rad`: unturned, it looks along the
+        /// flange's z axis).
         pub mount: String = "fixed".to_string(),
         /// A fixed camera's position in the world; default [0, 0, 1.7] m.
         pub position_m: [f64; 3] = [0.0, 0.0, 1.7],
@@ -19,6 +20,11 @@ section! {
         pub look_at_m: [f64; 3] = [0.0, 0.0, 0.7],
         /// A wrist camera's position in the flange (`tool0`) frame; default [0, 0.08, 0] m.
         pub offset_m: [f64; 3] = [0.0, 0.08, 0.0],
+        /// A wrist camera's rotation in the flange frame, about its origin at `offset_m`:
+        /// roll, pitch and yaw about the flange's fixed x, y and z axes, in that order (URDF's
+        /// `rpy`, `Rz(yaw) Ry(pitch) Rx(roll)`); default [0, 0, 0] rad: the optical axes are
+        /// the flange's. Each must be finite (the reader refuses `nan` and `inf`).
+        pub rpy_rad: [f64; 3] = [0.0; 3],
         /// Image width and height in pixels; default [320, 240]. Each in 1..=4096.
         pub resolution_px: [u32; 2] = [320, 240],
         /// Vertical field of view; default 60 deg. Must be in (1, 170).
@@ -76,6 +82,52 @@ pub fn color_of_word(word: &str) -> Option<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn wrist_camera(sets: &[&str]) -> Result<crate::ValidScene, crate::SceneError> {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
+        let mut all = vec!["cameras.hand.mount=\"wrist\"".to_string()];
+        all.extend(sets.iter().map(|s| s.to_string()));
+        crate::Scene::load(&path, &all)
+    }
+
+    #[test]
+    fn a_wrist_camera_is_unturned_by_default_and_takes_a_finite_rpy() {
+        let scene = wrist_camera(&[]).expect("the scene loads");
+        assert_eq!(scene.cameras["hand"].rpy_rad, [0.0; 3]);
+        let scene = wrist_camera(&["cameras.hand.rpy_rad=[0.1, -1.5707963267948966, 3.0]"])
+            .expect("the scene loads");
+        assert_eq!(
+            scene.cameras["hand"].rpy_rad,
+            [0.1, -std::f64::consts::FRAC_PI_2, 3.0]
+        );
+        for (value, index, shown) in [("nan", 0, "nan"), ("inf", 1, "inf"), ("-inf", 2, "-inf")] {
+            let mut rpy = ["0.0"; 3];
+            rpy[index] = value;
+            let set = format!("cameras.hand.rpy_rad=[{}]", rpy.join(", "));
+            let Err(crate::SceneError::Problems { problems, .. }) = wrist_camera(&[&set]) else {
+                panic!("{set} was accepted");
+            };
+            let path = format!("cameras.hand.rpy_rad[{index}]");
+            assert!(
+                problems.iter().any(|p| p.path == path
+                    && p.message
+                        .contains(&format!("must be a finite number, got {shown}"))),
+                "{set}: {problems:?}"
+            );
+        }
+        let Err(crate::SceneError::Problems { problems, .. }) =
+            wrist_camera(&["cameras.hand.rpy_rad=[0.0, 0.0]"])
+        else {
+            panic!("two angles were accepted");
+        };
+        assert!(
+            problems
+                .iter()
+                .any(|p| p.path.starts_with("cameras.hand.rpy_rad")),
+            "{problems:?}"
+        );
+    }
 
     #[test]
     fn a_leading_colour_word_names_the_colour() {

@@ -1,7 +1,7 @@
 //! A scene camera on the cell: where it is at this moment (fixed, or riding on the flange)
 //! and its capture, rendered by [`Cell::render`].
 
-use nalgebra::{Isometry3, Point3, Translation3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use scene::{Camera, Scene};
 use vision::{Capture, Intrinsics, Palette, View};
 
@@ -21,13 +21,21 @@ pub fn palette_of(scene: &Scene) -> Palette {
 impl Cell {
     /// Where `camera` is now and what it resolves, its noise seeded by `seed`: a fixed camera
     /// at `position_m` looking at `look_at_m`; a wrist camera at `offset_m` in the flange
-    /// frame, its optical axes the flange's. `None` for a fixed camera whose two points
-    /// coincide (validation refuses it).
+    /// frame, its optical axes the flange's turned by `rpy_rad` (URDF's roll, pitch, yaw
+    /// about the flange's fixed axes). `None` for a fixed camera whose two points coincide
+    /// (validation refuses it).
     pub fn camera_view(&self, camera: &Camera, seed: u64) -> Option<View> {
         let world_from_camera = if camera.mount == "wrist" {
             let [x, y, z] = camera.offset_m;
-            self.world_from_tool0()
-                * Isometry3::from_parts(Translation3::new(x, y, z), Default::default())
+            let [roll, pitch, yaw] = camera.rpy_rad;
+            // nalgebra's Euler angles are URDF's: Rz(yaw) Ry(pitch) Rx(roll). Zero angles give
+            // the identity quaternion exactly (cos 0 = 1, sin 0 = 0), so an unturned camera's
+            // pose is the bare offset's, bit for bit.
+            let tool0_from_camera = Isometry3::from_parts(
+                Translation3::new(x, y, z),
+                UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+            );
+            self.world_from_tool0() * tool0_from_camera
         } else {
             vision::look_at(
                 Point3::from(camera.position_m),

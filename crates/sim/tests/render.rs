@@ -138,3 +138,64 @@ fn a_wrist_camera_rides_on_the_flange_and_looks_along_its_z_axis() {
     let centre = capture.frame.index(160, 120);
     assert!(capture.frame.depth_m[centre] > 0.0);
 }
+
+#[test]
+fn a_wrist_camera_without_rpy_has_the_pose_of_the_bare_offset_bit_for_bit() {
+    let s = scene(&[
+        "cameras.hand.mount=\"wrist\"",
+        "cameras.hand.offset_m=[0.01, 0.08, -0.02]",
+        "cameras.hand.rpy_rad=[0.0, 0.0, 0.0]",
+    ]);
+    let cell = Cell::new(&s).expect("a cell");
+    let view = cell.camera_view(&s.cameras["hand"], 0).expect("a view");
+    // The pose as it was computed before the camera took a rotation.
+    let before = cell.world_from_tool0()
+        * nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(0.01, 0.08, -0.02),
+            Default::default(),
+        );
+    let bits = |iso: &nalgebra::Isometry3<f64>| -> Vec<u64> {
+        let q = iso.rotation.quaternion().coords;
+        let t = iso.translation.vector;
+        q.iter().chain(t.iter()).map(|x| x.to_bits()).collect()
+    };
+    assert_eq!(bits(&view.world_from_camera), bits(&before));
+}
+
+#[test]
+fn a_wrist_camera_pitched_a_quarter_turn_looks_along_the_flange_x_axis() {
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let view_of = |rpy: [f64; 3]| {
+        let s = scene(&[
+            "cameras.hand.mount=\"wrist\"",
+            "cameras.hand.offset_m=[0.0, 0.08, 0.0]",
+            &format!(
+                "cameras.hand.rpy_rad=[{:?}, {:?}, {:?}]",
+                rpy[0], rpy[1], rpy[2]
+            ),
+        ]);
+        let cell = Cell::new(&s).expect("a cell");
+        let view = cell.camera_view(&s.cameras["hand"], 0).expect("a view");
+        (view, cell.world_from_tool0())
+    };
+    let (view, world_from_tool0) = view_of([0.0, quarter, 0.0]);
+    // The rotation turns the camera about its own origin: it stays at the offset.
+    let at = world_from_tool0 * nalgebra::Point3::new(0.0, 0.08, 0.0);
+    assert!((view.eye() - at).norm() < 1e-12);
+    let flange = |v: nalgebra::Vector3<f64>| world_from_tool0.rotation * v;
+    let camera = |v: nalgebra::Vector3<f64>| view.world_from_camera.rotation * v;
+    // Ry(pi/2): the view (z) along the flange's +x, the image's x along the flange's -z, its
+    // y (down) unchanged.
+    let x = nalgebra::Vector3::x();
+    let y = nalgebra::Vector3::y();
+    let z = nalgebra::Vector3::z();
+    assert!((camera(z) - flange(x)).norm() < 1e-12);
+    assert!((camera(x) + flange(z)).norm() < 1e-12);
+    assert!((camera(y) - flange(y)).norm() < 1e-12);
+
+    // Fixed axes, roll first: Ry(pi/2) Rx(pi/2) takes z to -y, which the pitch keeps (the
+    // other order, Rx Ry, would give +x; the roll taken for the yaw, Rz Ry, +y).
+    let (view, world_from_tool0) = view_of([quarter, quarter, 0.0]);
+    let axis = view.world_from_camera.rotation * z;
+    assert!((axis + world_from_tool0.rotation * y).norm() < 1e-12);
+}
