@@ -156,27 +156,35 @@ fn every_failure_kind_is_in_docs_report_md() {
     assert!(missing.is_empty(), "docs/report.md lacks {missing:?}");
 }
 
-/// Every field a recording writes (header, frame, each event type) is named in
-/// `docs/recording.md`, in backticks.
-#[test]
-fn every_recording_field_is_in_docs_recording_md() {
+/// A short run of `scenes/FILE` (each mission cut at 2 s) as JSON Lines.
+fn short_recording(file: &str, sets: &[&str]) -> String {
     use viz::record::{DEFAULT_RATE_HZ, Recorder};
-    // A short run that fails (its mission time runs out): frames, phases, a plan and a failure.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/default.toml");
-    let scene = scene::Scene::load(
-        &path,
-        &[
-            "missions=[{ name = \"m\", tasks = [{ cube = \"red\", table = \"left\" }] }]".into(),
-            "limits.mission_timeout_s=2.0".into(),
-        ],
-    )
-    .expect("the scene loads");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(file);
+    let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    sets.push("limits.mission_timeout_s=2.0".into());
+    let scene = scene::Scene::load(&path, &sets).expect("the scene loads");
     let mut recorder = Recorder::new(&scene, 0, DEFAULT_RATE_HZ);
     let report = cellrun::run_scene_observed(&scene, 0, &mut recorder).expect("it runs");
     let recording = recorder.finish(Some(&report));
     let mut bytes = Vec::new();
     recording.write_jsonl(&mut bytes).expect("written");
-    let text = String::from_utf8(bytes).expect("UTF-8");
+    String::from_utf8(bytes).expect("UTF-8")
+}
+
+/// Every field a recording writes (header, frame, each event type) is named in
+/// `docs/recording.md`, in backticks.
+#[test]
+fn every_recording_field_is_in_docs_recording_md() {
+    // A short run that fails (its mission time runs out): frames, phases, a plan and a
+    // failure; and one of the camera scene: its captures.
+    let one_task = "missions=[{ name = \"m\", tasks = [{ cube = \"red\", table = \"left\" }] }]";
+    let text = short_recording("default.toml", &[one_task])
+        + &short_recording(
+            "camera.toml",
+            &["missions=[{ name = \"m\", tasks = [{ cube = \"red1\", table = \"left\" }] }]"],
+        );
     let docs = doc("recording.md");
     let mut types = std::collections::BTreeSet::new();
     let mut missing = std::collections::BTreeSet::new();
@@ -204,7 +212,9 @@ fn every_recording_field_is_in_docs_recording_md() {
             }
         }
     }
-    for t in ["header", "frame", "mission", "phase", "plan", "failure"] {
+    for t in [
+        "header", "frame", "mission", "phase", "plan", "failure", "capture",
+    ] {
         assert!(types.contains(t), "the run wrote no `{t}` line: {types:?}");
     }
     assert!(

@@ -2,7 +2,7 @@
 //!
 //! - [`record`]: the recording format (JSON Lines, `docs/recording.md`) and the
 //!   [`record::Recorder`], a `cellrun::Observer` sampling the cell at a fixed rate of simulated
-//!   time;
+//!   time, with every camera capture's colour image;
 //! - [`replay`]: a recording as one self-contained HTML page that replays it in 3D (the
 //!   renderer in this crate's `assets/replay/`);
 //! - [`plots`]: a recording as plotters charts (joints, TCP path, gripper, cube heights, slip);
@@ -15,6 +15,7 @@
 
 pub mod captures;
 pub mod chart;
+mod data_uri;
 pub mod plots;
 pub mod record;
 pub mod replay;

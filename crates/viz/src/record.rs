@@ -3,14 +3,14 @@
 //! [`Recorder`] is an [`Observer`]: give it to [`cellrun::run_scene_observed`], then
 //! [`Recorder::finish`] it with the run's report into a [`Recording`]. It samples every
 //! `1 / rate_hz` s of simulated time (read from the cell, so the same run gives the same
-//! recording), and remembers every task phase change. Between samples a step costs one
-//! comparison.
+//! recording), and remembers every task phase change and every camera capture (its colour
+//! image, kept whole). Between samples a step costs one comparison.
 //!
 //! # The JSON Lines format (`mission --record FILE.jsonl`)
 //!
 //! One JSON object per line: a `header`, the `frame`s in time order, then the `mission`,
-//! `phase`, `plan` and `failure` events in time order. Every field, with units and an
-//! example, is in `docs/recording.md`; the types below are its schema.
+//! `phase`, `plan`, `failure` and `capture` events in time order. Every field, with units
+//! and an example, is in `docs/recording.md`; the types below are its schema.
 
 use std::io::Write;
 
@@ -22,13 +22,17 @@ use sim::snapshot::Layout;
 
 use cellrun::{Observer, RunReport};
 
+use crate::data_uri::data_uri;
+
 /// The sampling rate `mission --record/--replay/--plots` use, Hz of simulated time.
 pub const DEFAULT_RATE_HZ: f64 = 30.0;
 /// The format name in the header.
 pub const FORMAT: &str = "ur5cell-recording";
 /// The format version in the header. Version 2: the header's `fingers`, `grip_force_n` and
 /// `pad_friction`, frames' `pad_friction_n`, `plan` events, and `version` renamed
-/// `format_version` as in the report.
+/// `format_version` as in the report. The `capture` events came later without a new version:
+/// a line type added, nothing changed, so a recording without a camera is what it was, byte
+/// for byte, and a reader that picks its lines by `type` reads both (`docs/recording.md`).
 pub const FORMAT_VERSION: u32 = 2;
 
 /// A pose as `[x, y, z, qx, qy, qz, qw]`.
@@ -214,6 +218,23 @@ pub enum Event {
         /// The runner's sentence.
         detail: String,
     },
+    /// A camera captured (the controller looked, or the camera's `rate_hz` came round).
+    Capture {
+        /// s since the run started.
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// s since the mission started.
+        mission_t_s: f64,
+        /// The camera's name in the scene (`[cameras.NAME]`).
+        camera: String,
+        /// Image width, pixels.
+        width_px: u32,
+        /// Image height, pixels.
+        height_px: u32,
+        /// The colour image as 8-bit RGB PNG, in a data URI (`data:image/png;base64,...`).
+        rgb_png: String,
+    },
 }
 
 impl Event {
@@ -223,7 +244,8 @@ impl Event {
             Self::Mission { t_s, .. }
             | Self::Phase { t_s, .. }
             | Self::Plan { t_s, .. }
-            | Self::Failure { t_s, .. } => *t_s,
+            | Self::Failure { t_s, .. }
+            | Self::Capture { t_s, .. } => *t_s,
         }
     }
 }
@@ -235,7 +257,7 @@ pub struct Recording {
     pub header: Option<Header>,
     /// The samples, in time order.
     pub frames: Vec<Frame>,
-    /// Missions, phases and failures, in time order.
+    /// Missions, phases, plans, failures and captures, in time order.
     pub events: Vec<Event>,
 }
 
@@ -480,6 +502,26 @@ impl Observer for Recorder {
             task,
             cube,
             phase: phase.to_string(),
+        });
+    }
+
+    fn captured(&mut self, capture: &vision::Capture, _wall_s: f64) {
+        // The wall time is left out: the same run gives the same recording.
+        let Some(mission) = self.mission else {
+            return;
+        };
+        // Only a frame with no pixels fails to encode, and validation refuses those.
+        let Ok(png) = capture.frame.rgb_png() else {
+            return;
+        };
+        self.events.push(Event::Capture {
+            t_s: round_6(self.offset_s + capture.time_s),
+            mission,
+            mission_t_s: round_6(capture.time_s),
+            camera: capture.camera.clone(),
+            width_px: capture.frame.width_px,
+            height_px: capture.frame.height_px,
+            rgb_png: data_uri("image/png", &png),
         });
     }
 }
