@@ -2,8 +2,9 @@
 //! the replay page in a real browser. Headless Chromium (Debian's `chromium`, or `$CHROMIUM`)
 //! loads the page with `#selftest`: the page renders a frame, checks that it is not empty,
 //! moves the slider, checks that the cubes moved on screen, counts the failure markers and
-//! collects every error and `console.error`, then writes its verdict into
-//! `<pre id="selftest">`, which `--dump-dom` prints. A screenshot is checked here as well.
+//! collects every error and `console.error`, checks the capture panel (hidden without
+//! captures; with them, the latest capture at or before the time), then writes its verdict
+//! into `<pre id="selftest">`, which `--dump-dom` prints. Screenshots are checked here as well.
 //!
 //! Without Chromium these tests fail, on purpose: `.ci/run` installs it.
 
@@ -23,6 +24,12 @@ const BROWSER_TIMEOUT: Duration = Duration::from_secs(120);
 const MIN_DRAWN_FRACTION: f64 = 0.2;
 /// The slider moved the carried cube across the screen by at least this much, CSS px.
 const MIN_CUBE_MOTION_PX: f64 = 20.0;
+/// The camera scene's first mission looks at least this often: before it plans, and before
+/// each of its three tasks.
+const MIN_CAMERA_CAPTURES: usize = 4;
+/// The capture panel's image, in a 1000 px wide window: at least this fraction of its pixels
+/// differ from the page background.
+const MIN_CAPTURE_DRAWN_FRACTION: f64 = 0.5;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -206,6 +213,11 @@ fn the_replay_renders_and_its_slider_moves_the_cubes_in_headless_chromium() {
     }
     let verdict = selftest(&run.replay(), "pass");
     assert!(verdict.starts_with("PASS"), "self-test: {verdict}");
+    assert_eq!(
+        note(&verdict, "captures").as_deref(),
+        Some("0"),
+        "{verdict}"
+    );
     let moved = note(&verdict, "moved").expect("a moved= note");
     let px: f64 = moved
         .rsplit(':')
@@ -218,40 +230,123 @@ fn the_replay_renders_and_its_slider_moves_the_cubes_in_headless_chromium() {
     );
 }
 
+/// The first mission of the camera scene (the cubes found from pixels, passes).
+fn camera_run() -> &'static Outputs {
+    static RUN: OnceLock<Outputs> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let run = run_mission(
+            "camera",
+            &["--scene", "scenes/camera.toml", "--mission", "segregation"],
+        );
+        assert_eq!(run.code, 0, "mission failed: {}", run.stderr);
+        run
+    })
+}
+
+/// A screenshot of a page: its width in pixels, channels per pixel and the pixels, row by
+/// row from the top.
+struct Shot {
+    width: usize,
+    channels: usize,
+    pixels: Vec<u8>,
+}
+
+impl Shot {
+    /// `page` opened paused at `t_s`.
+    fn take(page: &Path, t_s: f64, name: &str) -> Self {
+        let dir = out_dir(name);
+        let shot = dir.join("shot.png");
+        chromium(
+            page,
+            &format!("t={t_s}"),
+            &[format!("--screenshot={}", shot.display())],
+            name,
+        );
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(&shot).expect("the screenshot was written"),
+        ));
+        let mut reader = decoder.read_info().expect("a PNG");
+        let mut pixels = vec![0; reader.output_buffer_size().expect("a size")];
+        let info = reader.next_frame(&mut pixels).expect("a frame");
+        pixels.truncate(info.buffer_size());
+        let _ = std::fs::remove_dir_all(&dir);
+        Self {
+            width: info.width as usize,
+            channels: info.color_type.samples(),
+            pixels,
+        }
+    }
+
+    /// The fraction of the pixels in columns `x0..x1` and rows `y0..y1` that differ from the
+    /// page background, rgb(238, 241, 245).
+    fn drawn_fraction(&self, [x0, x1]: [usize; 2], [y0, y1]: [usize; 2]) -> f64 {
+        let rows = self.pixels.chunks(self.width * self.channels);
+        let mut total = 0u32;
+        let mut drawn = 0u32;
+        for row in rows.skip(y0).take(y1.saturating_sub(y0)) {
+            for p in row
+                .chunks(self.channels)
+                .skip(x0)
+                .take(x1.saturating_sub(x0))
+            {
+                let d = |i: usize, v: i32| (i32::from(p[i]) - v).abs();
+                total += 1;
+                if d(0, 238) + d(1, 241) + d(2, 245) > 12 {
+                    drawn += 1;
+                }
+            }
+        }
+        f64::from(drawn) / f64::from(total.max(1))
+    }
+}
+
 #[test]
 fn a_screenshot_of_the_replay_is_not_empty() {
     let run = passing_run();
-    let dir = out_dir("shot");
-    let shot = dir.join("shot.png");
-    chromium(
-        &run.replay(),
-        "t=7",
-        &[format!("--screenshot={}", shot.display())],
-        "shot",
-    );
-    let decoder = png::Decoder::new(std::io::BufReader::new(
-        std::fs::File::open(&shot).expect("the screenshot was written"),
-    ));
-    let mut reader = decoder.read_info().expect("a PNG");
-    let mut pixels = vec![0; reader.output_buffer_size().expect("a size")];
-    let info = reader.next_frame(&mut pixels).expect("a frame");
-    let channels = info.color_type.samples();
-    let pixels = &pixels[..info.buffer_size()];
-    // The page background is rgb(238, 241, 245).
-    let px = pixels.chunks(channels);
-    let total = px.len() as f64;
-    let drawn = px
-        .filter(|p| {
-            let d = |i: usize, v: i32| (i32::from(p[i]) - v).abs();
-            d(0, 238) + d(1, 241) + d(2, 245) > 12
-        })
-        .count() as f64;
+    let shot = Shot::take(&run.replay(), 7.0, "shot");
+    let drawn = shot.drawn_fraction([0, usize::MAX], [0, usize::MAX]);
     assert!(
-        drawn / total > MIN_DRAWN_FRACTION,
+        drawn > MIN_DRAWN_FRACTION,
         "only {:.1}% of the screenshot is drawn",
-        100.0 * drawn / total
+        100.0 * drawn
     );
-    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_replay_of_a_camera_scene_shows_its_latest_capture_beside_the_view() {
+    let run = camera_run();
+    let captures: Vec<Value> = events(&run.record())
+        .into_iter()
+        .filter(|e| e["type"] == "capture")
+        .collect();
+    assert!(
+        captures.len() >= MIN_CAMERA_CAPTURES,
+        "{} captures",
+        captures.len()
+    );
+    for c in &captures {
+        assert_eq!(c["camera"], "top", "{}", c["t_s"]);
+        let uri = c["rgb_png"].as_str().expect("an image");
+        assert!(
+            uri.starts_with("data:image/png;base64,iVBORw0KGgo"),
+            "a PNG"
+        );
+    }
+    let verdict = selftest(&run.replay(), "camera");
+    assert!(verdict.starts_with("PASS"), "self-test: {verdict}");
+    assert_eq!(
+        note(&verdict, "captures"),
+        Some(captures.len().to_string()),
+        "{verdict}"
+    );
+    // The panel's image, top right of the 1000 x 700 window: the capture, drawn.
+    let shot = Shot::take(&run.replay(), 1.0, "camera-shot");
+    let drawn = shot.drawn_fraction([700, 980], [20, 200]);
+    assert!(
+        drawn > MIN_CAPTURE_DRAWN_FRACTION,
+        "the capture panel is {:.1}% drawn",
+        100.0 * drawn
+    );
 }
 
 #[test]

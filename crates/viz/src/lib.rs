@@ -4,7 +4,7 @@
 //!   [`record::Recorder`], a `cellrun::Observer` sampling the cell at a fixed rate of simulated
 //!   time, with every camera capture's colour image;
 //! - [`replay`]: a recording as one self-contained HTML page that replays it in 3D (the
-//!   renderer in this crate's `assets/replay/`);
+//!   renderer in this crate's `assets/replay/`), the latest capture beside the 3D view;
 //! - [`plots`]: a recording as plotters charts (joints, TCP path, gripper, cube heights, slip);
 //! - [`captures`]: every camera capture of a run written as PNGs (`--camera-images`);
 //! - [`chart`]: what every chart shares, used by [`plots`] and by the sweep's success plot:

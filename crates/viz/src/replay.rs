@@ -5,7 +5,10 @@
 //! hand-written renderer `assets/replay/replay.js` inlined (a 2D canvas, a perspective
 //! projection and the painter's algorithm over the collision shapes' faces). It has
 //! play/pause, a time slider, a speed choice, the current mission, task and phase, and the
-//! failures marked on the timeline. `#t=SECONDS` in the URL opens it paused at that time,
+//! failures marked on the timeline. Beside the 3D view it shows the latest camera capture at
+//! or before the current time, with the camera's name and the capture's time (the
+//! recording's `capture` events: PNGs in data URIs, so the page still loads nothing; the
+//! panel is hidden when there are none). `#t=SECONDS` in the URL opens it paused at that time,
 //! `#selftest` runs its self-test (see `tests/suite/replay_browser.rs`).
 
 use crate::record::Recording;
@@ -98,6 +101,33 @@ mod tests {
         );
         for external in ["src=", "href=", "http:", "https:", "@import", "url("] {
             assert!(!html.contains(external), "{external}");
+        }
+    }
+
+    #[test]
+    fn the_page_has_the_capture_image_and_embeds_captures_as_data_uris() {
+        let uri = crate::data_uri::data_uri("image/png", b"\x89PNG not really");
+        let recording = Recording {
+            header: None,
+            frames: Vec::new(),
+            events: vec![crate::record::Event::Capture {
+                t_s: 0.5,
+                mission: 0,
+                mission_t_s: 0.5,
+                camera: "top".into(),
+                width_px: 4,
+                height_px: 3,
+                rgb_png: uri.clone(),
+            }],
+        };
+        let html = replay_html(&recording, "camera").expect("serialises");
+        assert_eq!(html.matches(r#"<img id="capture""#).count(), 1);
+        assert!(html.contains(r#"<aside id="capture-panel" hidden"#));
+        assert!(html.contains(&format!(r#""rgb_png":"{uri}""#)));
+        // Nothing but the data URI could load anything (base64 may spell `src=` by chance).
+        let outside = html.replace(&uri, "");
+        for external in ["src=", "href=", "http:", "https:", "@import", "url("] {
+            assert!(!outside.contains(external), "{external}");
         }
     }
 }

@@ -1,5 +1,6 @@
 //! A recording keeps every camera capture's colour image as a PNG data URI, at the capture's
-//! time; a scene without a camera records no capture.
+//! time, and the replay page carries the image element that shows them; a scene without a
+//! camera records no capture.
 
 use std::path::Path;
 
@@ -100,7 +101,7 @@ fn decode_png_uri(uri: &str) -> (u32, u32, Vec<u8>) {
 }
 
 #[test]
-fn a_camera_scene_records_every_capture() {
+fn a_camera_scene_records_every_capture_and_its_replay_shows_them() {
     let (recording, captures) = camera_run();
     assert!(!captures.is_empty(), "the camera scene looks at its start");
     let starts: Vec<f64> = recording
@@ -165,6 +166,17 @@ fn a_camera_scene_records_every_capture() {
         kinds[first..].iter().all(|k| k != "frame"),
         "captures are events"
     );
+
+    let html = viz::replay::replay_html(recording, "camera").expect("a page");
+    assert_eq!(html.matches(r#"<img id="capture""#).count(), 1);
+    for event in recorded {
+        if let Event::Capture { rgb_png, .. } = event {
+            assert!(
+                html.contains(rgb_png.as_str()),
+                "the page embeds each image"
+            );
+        }
+    }
 }
 
 #[test]
@@ -199,4 +211,7 @@ fn a_scene_without_a_camera_records_no_capture() {
     let text = jsonl(&recording);
     assert!(!text.contains(r#""type":"capture""#));
     assert!(!text.contains(PNG_URI));
+    let html = viz::replay::replay_html(&recording, "default").expect("a page");
+    // (The renderer names the prefix it accepts; the recording holds no image.)
+    assert!(!html.contains(r#""rgb_png":"#), "no image in the page");
 }

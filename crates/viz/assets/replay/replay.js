@@ -1,11 +1,13 @@
 // The replay of a ur5cell run: draws the recording embedded in the page (see src/record.rs
 // for its format) on a 2D canvas with a small perspective projection and the painter's
-// algorithm (faces sorted far to near, back faces culled). No library, no network.
+// algorithm (faces sorted far to near, back faces culled). No library, no network. Beside
+// the view, the latest camera capture at or before the current time (the recording's
+// `capture` events: PNG data URIs; the panel stays hidden in a recording without them).
 //
 // URL hash: `#t=SECONDS` opens paused at that time, `#selftest` runs the self-test and
 // writes its verdict into a <pre> element with id "selftest" (read by tests/replay_browser.rs).
-// Test hook: window.replay = { frameCount, duration, setTime(t), time(), frameIndex(),
-// cubeScreenPositions(), nonBackgroundFraction(), selftest() }.
+// Test hook: window.replay = { frameCount, duration, captureCount, setTime(t), time(),
+// frameIndex(), captureIndex(), cubeScreenPositions(), nonBackgroundFraction(), selftest() }.
 'use strict';
 (function () {
   const BACKGROUND = [238, 241, 245];
@@ -282,6 +284,43 @@
     return String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
   }
 
+  // ---------------------------------------------------------------- camera captures
+  // Only images inside the page: anything but a PNG data URI is not shown.
+  const captures = events.filter((e) => e.type === 'capture'
+    && typeof e.rgb_png === 'string' && e.rgb_png.startsWith('data:image/png;base64,'));
+  const captureImage = $('capture');
+  let shownCapture = null; // the index in `captures` on show (-1: none yet), null: not drawn
+
+  function captureAt(t) { // the last capture at or before t, -1 before the first
+    let lo = 0, hi = captures.length; // the first capture after t is in [lo, hi]
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (captures[mid].t_s <= t) lo = mid + 1; else hi = mid;
+    }
+    return lo - 1;
+  }
+
+  function updateCapture() {
+    if (!captures.length) return;
+    const i = captureAt(time);
+    if (i === shownCapture) return; // the image is decoded once per change, not per frame
+    shownCapture = i;
+    const caption = $('capture-caption');
+    if (i < 0) {
+      captureImage.hidden = true;
+      captureImage.removeAttribute('src');
+      caption.textContent = `no capture yet (the first at ${fmt(captures[0].t_s, 2)} s)`;
+      return;
+    }
+    const c = captures[i];
+    captureImage.src = c.rgb_png;
+    captureImage.alt = `camera ${c.camera} at ${fmt(c.t_s, 2)} s`;
+    captureImage.hidden = false;
+    caption.innerHTML = `camera <b>${escapeHtml(c.camera)}</b> &middot; t = ${fmt(c.t_s, 2)} s`
+      + ` (mission ${fmt(c.mission_t_s, 2)} s) &middot; ${c.width_px} &times; ${c.height_px} px`
+      + ` &middot; capture ${i + 1}/${captures.length}`;
+  }
+
   function updateHud(frame) {
     if (!frame || !header) { $('hud').textContent = 'empty recording'; return; }
     const mission = header.missions[frame.mission] || { name: '?', tasks: [] };
@@ -305,6 +344,7 @@
     const frame = frames[index];
     draw(frame);
     updateHud(frame);
+    updateCapture();
     slider.value = String(index);
     $('clock').textContent = `${fmt(time, 2)} / ${fmt(duration, 2)} s`;
     const cursor = $('cursor');
@@ -466,6 +506,37 @@
     return best;
   }
 
+  // The capture panel: shown only with captures, each image the latest at or before the time.
+  function capturesSelftest(problems, notes) {
+    const panel = $('capture-panel');
+    notes.push(`captures=${captures.length}`);
+    if (!captures.length) {
+      if (!panel.hidden) problems.push('the capture panel is shown without any capture');
+      return;
+    }
+    if (panel.hidden) problems.push(`${captures.length} captures but the capture panel is hidden`);
+    for (const k of [0, captures.length >> 1, captures.length - 1]) {
+      if (captures[k].t_s > duration) continue; // after the last frame: never on show
+      setTime(captures[k].t_s);
+      const i = captureIndex();
+      if (i < k || captures[i].t_s > time) {
+        problems.push(`at ${fmt(time, 3)} s the panel shows capture ${i}, not the latest (${k} or after)`);
+        continue;
+      }
+      if (captureImage.hidden || captureImage.getAttribute('src') !== captures[i].rgb_png) {
+        problems.push(`at ${fmt(time, 3)} s the image is not capture ${i}'s`);
+      }
+      if (!$('capture-caption').textContent.includes(captures[i].camera)) {
+        problems.push(`the caption does not name camera ${captures[i].camera}`);
+      }
+    }
+    if (captures[0].t_s > 0) {
+      setTime(captures[0].t_s / 2);
+      if (!captureImage.hidden) problems.push('an image is shown before the first capture');
+    }
+  }
+  function captureIndex() { return shownCapture === null ? -1 : shownCapture; }
+
   function selftest() {
     const problems = [];
     const notes = [];
@@ -501,6 +572,7 @@
       const markers = document.querySelectorAll('#timeline .failure').length;
       notes.push(`failures=${markers}`);
       if (markers !== failures.length) problems.push(`${markers} failure markers for ${failures.length} failures`);
+      capturesSelftest(problems, notes);
       playButton.click();
       if (!playing) problems.push('the play button did not start playing');
       playButton.click();
@@ -521,11 +593,14 @@
   }
 
   window.replay = {
-    frameCount: frames.length, duration, setTime, time: () => time, frameIndex: () => index,
-    cubeScreenPositions, nonBackgroundFraction, selftest,
+    frameCount: frames.length, duration, captureCount: captures.length, setTime, time: () => time,
+    frameIndex: () => index, captureIndex, cubeScreenPositions, nonBackgroundFraction, selftest,
   };
 
   slider.max = String(Math.max(0, frames.length - 1));
+  // Before the first resize, so that the canvas takes the width the panel leaves.
+  $('capture-panel').hidden = captures.length === 0;
+  $('main').classList.toggle('with-captures', captures.length > 0);
   buildTimeline();
   resize();
   const hash = new URLSearchParams(location.hash.slice(1));
