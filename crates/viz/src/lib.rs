@@ -2,9 +2,9 @@
 //!
 //! - [`record`]: the recording format (JSON Lines, `docs/recording.md`) and the
 //!   [`record::Recorder`], a `cellrun::Observer` sampling the cell at a fixed rate of simulated
-//!   time;
+//!   time, with every camera capture's colour image;
 //! - [`replay`]: a recording as one self-contained HTML page that replays it in 3D (the
-//!   renderer in this crate's `assets/replay/`);
+//!   renderer in this crate's `assets/replay/`), the latest capture beside the 3D view;
 //! - [`plots`]: a recording as plotters charts (joints, TCP path, gripper, cube heights, slip);
 //! - [`captures`]: every camera capture of a run written as PNGs (`--camera-images`);
 //! - [`chart`]: what every chart shares, used by [`plots`] and by the sweep's success plot:
@@ -15,6 +15,7 @@
 
 pub mod captures;
 pub mod chart;
+mod data_uri;
 pub mod plots;
 pub mod record;
 pub mod replay;
