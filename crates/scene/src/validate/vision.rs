@@ -68,6 +68,14 @@ pub(super) fn check(scene: &Scene, out: &mut Vec<Problem>) {
             camera.rate_hz,
             Within(0.0, MAX_CAMERA_RATE_HZ),
         );
+        for (i, angle) in camera.rpy_rad.iter().enumerate() {
+            if !angle.is_finite() {
+                out.push(Problem::new(
+                    keys::index(&at("rpy_rad"), i),
+                    format!("must be a finite number, got {angle}"),
+                ));
+            }
+        }
         if camera.mount == "fixed" {
             fixed_pose(scene, &path, camera, out);
         }
