@@ -218,6 +218,28 @@ pub enum Event {
         /// The runner's sentence.
         detail: String,
     },
+    /// A task's perception: the cube as the camera saw it at the look the task was planned
+    /// from, against the truth (`[perception] source = "camera"` only).
+    Perception {
+        /// s since the run started (the look).
+        t_s: f64,
+        /// Index in [`Header::missions`].
+        mission: usize,
+        /// s since the mission started.
+        mission_t_s: f64,
+        /// The task, 1-based.
+        task: usize,
+        /// The task's cube.
+        cube: String,
+        /// Whether the camera found it.
+        seen: bool,
+        /// Distance between the perceived and the true centre, mm (`None`: not seen).
+        position_error_mm: Option<f64>,
+        /// The yaw error modulo a quarter turn, deg.
+        yaw_error_deg: Option<f64>,
+        /// The edge's error, mm.
+        size_error_mm: Option<f64>,
+    },
     /// A camera captured (the controller looked, or the camera's `rate_hz` came round).
     Capture {
         /// s since the run started.
@@ -245,6 +267,7 @@ impl Event {
             | Self::Phase { t_s, .. }
             | Self::Plan { t_s, .. }
             | Self::Failure { t_s, .. }
+            | Self::Perception { t_s, .. }
             | Self::Capture { t_s, .. } => *t_s,
         }
     }
@@ -376,6 +399,19 @@ impl Recorder {
             for (i, mission) in report.missions.iter().enumerate() {
                 let start = self.spans.get(i).map_or(0.0, |s| s.1);
                 for task in &mission.tasks {
+                    if let Some(p) = &task.perception {
+                        self.events.push(Event::Perception {
+                            t_s: round_6(start + p.time_s),
+                            mission: i,
+                            mission_t_s: round_6(p.time_s),
+                            task: task.task,
+                            cube: task.cube.clone(),
+                            seen: p.seen,
+                            position_error_mm: p.position_error_mm,
+                            yaw_error_deg: p.yaw_error_deg,
+                            size_error_mm: p.size_error_mm,
+                        });
+                    }
                     let Some(plan) = &task.plan else { continue };
                     // At the task's approach: where its plan starts to be executed.
                     let at = self.events.iter().find_map(|e| match e {

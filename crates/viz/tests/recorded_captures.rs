@@ -215,3 +215,40 @@ fn a_scene_without_a_camera_records_no_capture() {
     // (The renderer names the prefix it accepts; the recording holds no image.)
     assert!(!html.contains(r#""rgb_png":"#), "no image in the page");
 }
+
+#[test]
+fn a_camera_run_records_each_tasks_perception_and_plots_it() {
+    let (recording, _) = camera_run();
+    let looks: Vec<&Event> = recording
+        .events
+        .iter()
+        .filter(|e| matches!(e, Event::Perception { .. }))
+        .collect();
+    assert!(!looks.is_empty(), "no perception event");
+    for e in &looks {
+        let Event::Perception {
+            seen,
+            position_error_mm,
+            ..
+        } = e
+        else {
+            unreachable!()
+        };
+        assert!(
+            *seen && position_error_mm.is_some_and(|mm| mm < 2.0),
+            "{e:?}"
+        );
+    }
+    viz::plots::register_font().expect("a TrueType font (Debian: fonts-dejavu-core)");
+    let dir = std::env::temp_dir().join(format!("perception-plot-{}", std::process::id()));
+    let written = viz::plots::write_plots(recording, &dir).expect("the plots");
+    assert!(written.iter().any(|p| p.ends_with("perception.png")));
+    let (plain, _) = record("default.toml");
+    let other = dir.join("plain");
+    let written = viz::plots::write_plots(&plain, &other).expect("the plots");
+    assert!(
+        !written.iter().any(|p| p.ends_with("perception.png")),
+        "no camera, no plot"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,7 +5,9 @@
 //! - `tcp_path`: the TCP's path seen from above (xy) and from the front (xz), with the
 //!   tables and the cubes' start positions;
 //! - `gripper`: the pad width and the normal force on each pad;
-//! - `cube_heights`: every cube's height over time, in its colour.
+//! - `cube_heights`: every cube's height over time, in its colour;
+//! - `perception` (only with the camera in the loop): each task's perception error,
+//!   position and yaw, one bar per task.
 //!
 //! Time plots mark the task starts (grey), mission starts (black) and failures (red) with
 //! vertical lines, each failure labelled with its kind at the top of its line. The font, the
@@ -13,6 +15,7 @@
 
 mod arm;
 mod hand;
+mod perception;
 mod time;
 
 use std::path::{Path, PathBuf};
@@ -44,13 +47,17 @@ pub fn write_plots(recording: &Recording, dir: &Path) -> Result<Vec<PathBuf>, Pl
     })?;
     let marks = Marks::of(recording);
     let mut written = Vec::new();
-    for plot in [
+    let mut plots = vec![
         Plot::Joints,
         Plot::TcpPath,
         Plot::Gripper,
         Plot::CubeHeights,
         Plot::Slip,
-    ] {
+    ];
+    if !perception::rows(recording).is_empty() {
+        plots.push(Plot::Perception);
+    }
+    for plot in plots {
         let figure = PlotOf {
             plot,
             recording,
@@ -91,6 +98,7 @@ enum Plot {
     Gripper,
     CubeHeights,
     Slip,
+    Perception,
 }
 
 /// One plot of one recording, as a [`Figure`].
@@ -114,6 +122,7 @@ impl Plot {
             Plot::Gripper => "gripper",
             Plot::CubeHeights => "cube_heights",
             Plot::Slip => "slip",
+            Plot::Perception => "perception",
         }
     }
 
@@ -130,6 +139,7 @@ impl Plot {
             Plot::Gripper => hand::draw_gripper(recording, marks, area),
             Plot::CubeHeights => hand::draw_cube_heights(recording, marks, area),
             Plot::Slip => hand::draw_slip(recording, marks, area),
+            Plot::Perception => perception::draw_perception(recording, area),
         }
     }
 }

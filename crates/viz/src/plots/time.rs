@@ -36,7 +36,7 @@ impl Marks {
                     last_task = Some((*mission, *task));
                 }
                 Event::Failure { t_s, kind, .. } => marks.failures.push((*t_s, kind.clone())),
-                Event::Plan { .. } | Event::Capture { .. } => {}
+                Event::Plan { .. } | Event::Capture { .. } | Event::Perception { .. } => {}
             }
         }
         marks
