@@ -68,6 +68,15 @@ fn check_against_scene(scene: &Scene, report: &Value) -> Vec<(String, String, bo
     for (m, mission) in scene.missions.iter().enumerate() {
         let rep = &report["missions"][m];
         assert_eq!(rep["name"], mission.name.as_str());
+        if mission.inspect.is_some() {
+            // An inspection's cubes are its picks, judged piece by piece in its own report
+            // (tests/suite/inspection.rs checks them against the truth).
+            assert!(
+                rep["inspection"].is_object(),
+                "an inspection reports its pieces"
+            );
+            continue;
+        }
         let finals: std::collections::BTreeMap<String, [f64; 3]> = rep["cubes"]
             .as_array()
             .expect("cubes")

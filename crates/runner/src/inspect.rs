@@ -30,11 +30,10 @@ use control::Plant;
 use kinematics::UrModel;
 use nalgebra::{Isometry3, Vector3};
 use scene::{Conveyor, Cube, Feeder, Inspect, Mission, Place, Scene, Task, ValidScene};
-use serde::Serialize;
 use vision::Detection;
 
 use crate::failure::FailureKind;
-use crate::report::{Failure, MissionReport, TaskStatus, Verdict};
+use crate::report::{Failure, InspectionReport, MissionReport, PieceResult, TaskStatus, Verdict};
 use crate::{MissionError, RunOptions};
 
 /// How long the belt stands still before the second look, s: a piece on a stopped belt stops
@@ -43,48 +42,6 @@ pub const STOP_SETTLE_S: f64 = 0.6;
 
 /// The time a pick needs beyond its task budget (settle and judge), s.
 const PICK_SLACK_S: f64 = 10.0;
-
-/// The outcome of one piece.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PieceResult {
-    /// The piece (`FEEDER_NN`).
-    pub name: String,
-    /// Why it is defective (the feeder's draw, the truth), `None` for a good piece.
-    pub defect: Option<String>,
-    /// The camera's verdict, `good` or `defective`; `None` if it was never judged.
-    pub seen_as: Option<String>,
-    /// The colour class the camera saw.
-    pub seen_class: Option<String>,
-    /// The edge the camera measured, m.
-    pub seen_size_m: Option<f64>,
-    /// The table the controller sent it to.
-    pub sent_to: Option<String>,
-    /// The table it ended on (the truth), `None` if on none.
-    pub ended_on: Option<String>,
-    /// Its final centre (the truth), `None` if never sent.
-    pub final_m: Option<[f64; 3]>,
-    /// `right`, `wrong` or `missed`.
-    pub outcome: String,
-}
-
-/// The line's verdict counts.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct InspectionReport {
-    /// The feeder inspected.
-    pub feeder: String,
-    /// Pieces the feeder was to send.
-    pub pieces: usize,
-    /// Pieces it sent.
-    pub fed: usize,
-    /// Pieces on the table their truth sends them to.
-    pub sorted_right: usize,
-    /// Pieces on the other table.
-    pub sorted_wrong: usize,
-    /// Pieces on neither (including those never sent).
-    pub missed: usize,
-    /// Every piece, in feed order.
-    pub results: Vec<PieceResult>,
-}
 
 /// What the controller believes of a piece it put down: its cube as seen, where it was put.
 struct Placed {

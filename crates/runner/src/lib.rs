@@ -44,13 +44,13 @@ use crate::execute::{Exec, Stop};
 pub use episode::{Episode, EpisodeAction, EpisodeObservation, EpisodeStatus};
 pub use execute::{ARRIVAL_TOLERANCE_RAD, GRIP_SETTLE_S, GRIPPER_TIMEOUT_S, MOVE_SETTLE_S};
 pub use failure::FailureKind;
-pub use inspect::{InspectionReport, PieceResult, STOP_SETTLE_S};
+pub use inspect::STOP_SETTLE_S;
 pub use judge::tilt_deg;
 pub use perturb::{MAX_PERTURB_DRAWS, perturbed};
 pub use plan::{CARTESIAN_ACCEL_M_S2, PLACE_GAP_M, Phase, TaskPlan};
 pub use report::{
-    CubeResult, Failure, GraspReport, MissionReport, PerceptionReport, TaskReport, TaskStatus,
-    Verdict, short_number,
+    CubeResult, Failure, GraspReport, InspectionReport, MissionReport, PerceptionReport,
+    PieceResult, TaskReport, TaskStatus, Verdict, short_number,
 };
 pub use rules::{SPOT_MARGIN_M, SPOT_SPACING_M};
 pub use sight::{MATCH_GATE_M, classes_of};

@@ -197,7 +197,49 @@ pub struct MissionReport {
     /// An inspection line's counts and pieces (`inspect` missions only; not written
     /// otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub inspection: Option<crate::InspectionReport>,
+    pub inspection: Option<InspectionReport>,
+}
+
+/// The outcome of one piece.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PieceResult {
+    /// The piece (`FEEDER_NN`).
+    pub name: String,
+    /// Why it is defective (the feeder's draw, the truth), `None` for a good piece.
+    pub defect: Option<String>,
+    /// The camera's verdict, `good` or `defective`; `None` if it was never judged.
+    pub seen_as: Option<String>,
+    /// The colour class the camera saw.
+    pub seen_class: Option<String>,
+    /// The edge the camera measured, m.
+    pub seen_size_m: Option<f64>,
+    /// The table the controller sent it to.
+    pub sent_to: Option<String>,
+    /// The table it ended on (the truth), `None` if on none.
+    pub ended_on: Option<String>,
+    /// Its final centre (the truth), `None` if never sent.
+    pub final_m: Option<[f64; 3]>,
+    /// `right`, `wrong` or `missed`.
+    pub outcome: String,
+}
+
+/// The line's verdict counts.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectionReport {
+    /// The feeder inspected.
+    pub feeder: String,
+    /// Pieces the feeder was to send.
+    pub pieces: usize,
+    /// Pieces it sent.
+    pub fed: usize,
+    /// Pieces on the table their truth sends them to.
+    pub sorted_right: usize,
+    /// Pieces on the other table.
+    pub sorted_wrong: usize,
+    /// Pieces on neither (including those never sent).
+    pub missed: usize,
+    /// Every piece, in feed order.
+    pub results: Vec<PieceResult>,
 }
 
 /// `x` with at most two decimals and no trailing zeros (20 -> "20", 9.530999 -> "9.53"), for

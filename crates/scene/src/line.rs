@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use crate::random::rng::SplitMix64;
+use crate::rng::SplitMix64;
 use crate::{Cube, Table};
 
 section! {

@@ -183,8 +183,6 @@ mod draw;
 mod error;
 mod fingers;
 mod layout;
-mod math;
-pub(crate) mod rng;
 mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -195,6 +193,7 @@ pub use error::RandomError;
 pub use fingers::{FINGER_GAP_M, YAW_STEPS};
 pub use spec::{MAX_OBSTACLES, MAX_WORK_TABLES, Preset, RandomSpec};
 
+use crate::{math, rng};
 use draw::Draw;
 use fingers::Fingers;
 use layout::{Cell, Rest, WorkTable};

@@ -101,26 +101,7 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
         }
     }
 
-    let mut conveyors = BTreeMap::new();
-    for (name, f) in top.optional_map("conveyors", out) {
-        let conveyor = Conveyor::read(f, out);
-        if tables.contains_key(&name) {
-            out.push(Problem::new(
-                keys::join("conveyors", &name),
-                format!(
-                    "a table is named {} too: give the conveyor its own name",
-                    keys::key(&name)
-                ),
-            ));
-        } else {
-            tables.insert(name.clone(), conveyor.table());
-        }
-        conveyors.insert(name, conveyor);
-    }
-    let mut feeders = BTreeMap::new();
-    for (name, f) in top.optional_map("feeders", out) {
-        feeders.insert(name, Feeder::read(f, out));
-    }
+    let (conveyors, feeders) = line_sections(&mut top, &mut tables, out);
 
     // A line's feeders may be all the cubes a scene has.
     let cube_map = if feeders.is_empty() || top.has("cubes") {
@@ -172,15 +153,46 @@ pub(crate) fn scene(root: &TomlTable, out: &mut Vec<Problem>) -> Parsed {
     parsed
 }
 
+/// `[conveyors.NAME]` (each also put in `tables`, under its name) and `[feeders.NAME]`.
+fn line_sections(
+    top: &mut Fields<'_>,
+    tables: &mut BTreeMap<String, Table>,
+    out: &mut Vec<Problem>,
+) -> (BTreeMap<String, Conveyor>, BTreeMap<String, Feeder>) {
+    let mut conveyors = BTreeMap::new();
+    for (name, f) in top.optional_map("conveyors", out) {
+        let conveyor = Conveyor::read(f, out);
+        if tables.contains_key(&name) {
+            out.push(Problem::new(
+                keys::join("conveyors", &name),
+                format!(
+                    "a table is named {} too: give the conveyor its own name",
+                    keys::key(&name)
+                ),
+            ));
+        } else {
+            tables.insert(name.clone(), conveyor.table());
+        }
+        conveyors.insert(name, conveyor);
+    }
+    let mut feeders = BTreeMap::new();
+    for (name, f) in top.optional_map("feeders", out) {
+        feeders.insert(name, Feeder::read(f, out));
+    }
+    (conveyors, feeders)
+}
+
 fn mission(mut f: Fields<'_>, m: usize, broken: &mut Broken, out: &mut Vec<Problem>) -> Mission {
     let name = f.required::<String>("name", out).unwrap_or_default();
     let given = ["tasks", "rules", "inspect"].map(|k| f.has(k));
     let by_rules = !given[0] && (given[1] || given[2]);
     if given.iter().filter(|g| **g).count() > 1 {
-        out.push(Problem::new(
-            f.path.clone(),
-            "has more than one of `tasks`, `rules` and `inspect`: give one",
-        ));
+        let message = if given[2] {
+            "has more than one of `tasks`, `rules` and `inspect`: give one"
+        } else {
+            "has both `tasks` and `rules`: give one"
+        };
+        out.push(Problem::new(f.path.clone(), message));
     }
     let inspect = if given[2] {
         f.section("inspect", true, out).map(|i| inspect(i, out))

@@ -344,3 +344,48 @@ fn the_syntax_error_scene_gives_line_and_column() {
         other => panic!("expected a syntax error, got {other:?}"),
     }
 }
+
+fn wrist_camera(sets: &[&str]) -> Result<scene::ValidScene, scene::SceneError> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/default.toml");
+    let mut all = vec!["cameras.hand.mount=\"wrist\"".to_string()];
+    all.extend(sets.iter().map(|s| s.to_string()));
+    scene::Scene::load(&path, &all)
+}
+
+#[test]
+fn a_wrist_camera_is_unturned_by_default_and_takes_a_finite_rpy() {
+    let scene = wrist_camera(&[]).expect("the scene loads");
+    assert_eq!(scene.cameras["hand"].rpy_rad, [0.0; 3]);
+    let scene = wrist_camera(&["cameras.hand.rpy_rad=[0.1, -1.5707963267948966, 3.0]"])
+        .expect("the scene loads");
+    assert_eq!(
+        scene.cameras["hand"].rpy_rad,
+        [0.1, -std::f64::consts::FRAC_PI_2, 3.0]
+    );
+    for (value, index, shown) in [("nan", 0, "nan"), ("inf", 1, "inf"), ("-inf", 2, "-inf")] {
+        let mut rpy = ["0.0"; 3];
+        rpy[index] = value;
+        let set = format!("cameras.hand.rpy_rad=[{}]", rpy.join(", "));
+        let Err(scene::SceneError::Problems { problems, .. }) = wrist_camera(&[&set]) else {
+            panic!("{set} was accepted");
+        };
+        let path = format!("cameras.hand.rpy_rad[{index}]");
+        assert!(
+            problems.iter().any(|p| p.path == path
+                && p.message
+                    .contains(&format!("must be a finite number, got {shown}"))),
+            "{set}: {problems:?}"
+        );
+    }
+    let Err(scene::SceneError::Problems { problems, .. }) =
+        wrist_camera(&["cameras.hand.rpy_rad=[0.0, 0.0]"])
+    else {
+        panic!("two angles were accepted");
+    };
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.path.starts_with("cameras.hand.rpy_rad")),
+        "{problems:?}"
+    );
+}

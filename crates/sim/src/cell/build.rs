@@ -349,7 +349,12 @@ impl Cell {
             level_steps: [0; 3],
             line: super::line::Line::default(),
         };
-        cell.line = super::line::Line::new(scene, &cell.fixtures, &cell.cubes);
+        let fixture = |name: &str| {
+            let f = cell.fixtures.iter().find(|f| f.name == name);
+            f.map(|f| f.collider)
+        };
+        let cube = |name: &str| cell.cubes.iter().position(|c| c.name == name);
+        cell.line = super::line::Line::new(scene, fixture, cube);
         cell.prepare_multibody(scene)?;
         Ok(cell)
     }

@@ -16,7 +16,6 @@ use rapier3d::prelude::*;
 use scene::Scene;
 
 use super::Cell;
-use super::build::{CubeBody, Fixture};
 
 /// The gap a feeder wants between the spot and any piece before it sends the next, m.
 pub const CLEAR_MARGIN_M: f64 = 0.01;
@@ -50,20 +49,23 @@ pub(super) struct Line {
 }
 
 impl Line {
-    /// The line of `scene`, its bodies found among `fixtures` and `cubes`. Every belt starts
-    /// stopped.
-    pub fn new(scene: &Scene, fixtures: &[Fixture], cubes: &[CubeBody]) -> Self {
+    /// The line of `scene`, its bodies found by name: `fixture` gives a table's collider,
+    /// `cube` a cube's index among the cell's cubes. Every belt starts stopped.
+    pub fn new(
+        scene: &Scene,
+        fixture: impl Fn(&str) -> Option<ColliderHandle>,
+        cube: impl Fn(&str) -> Option<usize>,
+    ) -> Self {
         let mut belts = Vec::new();
         for (name, conveyor) in &scene.conveyors {
             let table = scene.tables.keys().position(|t| t == name);
-            let collider = fixtures.iter().find(|f| f.name == *name);
-            if let (Some(table), Some(fixture)) = (table, collider) {
+            if let (Some(table), Some(collider)) = (table, fixture(name)) {
                 let [dx, dy] = conveyor.unit_direction();
                 let v = conveyor.speed_m_s;
                 belts.push(Belt {
                     name: name.clone(),
                     table,
-                    collider: fixture.collider,
+                    collider,
                     velocity: Vector::new((dx * v) as f32, (dy * v) as f32, 0.0),
                     running: false,
                 });
@@ -78,7 +80,7 @@ impl Line {
                 .pieces
                 .iter()
                 .filter(|p| p.feeder == *name)
-                .filter_map(|p| Some((cubes.iter().position(|c| c.name == p.name)?, p.due_s)))
+                .filter_map(|p| Some((cube(&p.name)?, p.due_s)))
                 .collect();
             let edge = feeder.size_m.max(feeder.defective_size_m);
             feeders.push(FeederRun {

@@ -15,6 +15,9 @@ pub(super) struct Row {
     yaw_deg: Option<f64>,
 }
 
+/// A panel: its title, its unit and the figure it shows of each row.
+type Series = (&'static str, &'static str, fn(&Row) -> Option<f64>);
+
 /// Every task's perception, in recording order.
 pub(super) fn rows(recording: &Recording) -> Vec<Row> {
     recording
@@ -50,7 +53,7 @@ pub(super) fn draw_perception<DB: DrawingBackend>(
         "Perception: each task's cube as the camera saw it, against the truth",
     )?;
     let panels = body.split_evenly((2, 1));
-    let series: [(&str, &str, fn(&Row) -> Option<f64>); 2] = [
+    let series: [Series; 2] = [
         ("position error", "[mm]", |r| r.position_mm),
         ("yaw error (modulo a quarter turn)", "[deg]", |r| r.yaw_deg),
     ];

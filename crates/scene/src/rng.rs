@@ -5,9 +5,9 @@
 //! `splitmix64.c`), it adds no dependency to the scene crate, and no crate update can change
 //! the numbers it draws (`rand` does not promise value stability across versions). Every draw
 //! below uses only integer and IEEE-754 `+ - * /` arithmetic, which give the same bits on every
-//! machine; the log-uniform draw uses [`super::math`] instead of `f64::ln` and `f64::exp`.
+//! machine; the log-uniform draw uses [`crate::math`] instead of `f64::ln` and `f64::exp`.
 
-use super::math;
+use crate::math;
 
 /// SplitMix64: 64 bits of state, period 2^64, passes BigCrush; one seed, one stream.
 #[derive(Debug, Clone)]
