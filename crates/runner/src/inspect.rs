@@ -54,7 +54,6 @@ struct Line<'s> {
     scene: &'s ValidScene,
     inspect: &'s Inspect,
     feeder: &'s Feeder,
-    belt: &'s str,
     conveyor: &'s Conveyor,
     camera: String,
     classes: Vec<vision::ColorClass>,
@@ -81,16 +80,11 @@ pub(crate) fn run<P: Plant>(
         .conveyors
         .get(&feeder.conveyor)
         .ok_or_else(|| unknown("conveyor"))?;
-    let camera = if scene.perception.camera.is_empty() {
-        scene.cameras.keys().next().cloned().unwrap_or_default()
-    } else {
-        scene.perception.camera.clone()
-    };
+    let camera = crate::sight::perception_camera(scene).unwrap_or_default();
     let mut line = Line {
         scene,
         inspect,
         feeder,
-        belt: &feeder.conveyor,
         conveyor,
         camera,
         classes: crate::sight::classes_of(scene),
@@ -117,7 +111,7 @@ pub(crate) fn run<P: Plant>(
     };
     let mut placed: Vec<Placed> = Vec::new();
     let mut seen: BTreeMap<String, (Detection, bool, String)> = BTreeMap::new();
-    plant.run_conveyor(line.belt, true);
+    plant.run_conveyor(&line.feeder.conveyor, true);
     for (k, piece) in pieces.iter().enumerate() {
         let Some(found) = line.wait_for_piece(plant, deadline_s)? else {
             let detail = format!(
@@ -162,9 +156,9 @@ pub(crate) fn run<P: Plant>(
         if stop {
             break;
         }
-        plant.run_conveyor(line.belt, true);
+        plant.run_conveyor(&line.feeder.conveyor, true);
     }
-    plant.run_conveyor(line.belt, false);
+    plant.run_conveyor(&line.feeder.conveyor, false);
     line.finish(plant, &mut report, &pieces, &seen);
     Ok(report)
 }
@@ -256,13 +250,13 @@ impl Line<'_> {
             if self.in_zone(plant).is_empty() {
                 continue;
             }
-            plant.run_conveyor(self.belt, false);
+            plant.run_conveyor(&self.feeder.conveyor, false);
             self.wait(plant, STOP_SETTLE_S)?;
             if let Some(found) = self.in_zone(plant).into_iter().next() {
                 return Ok(Some(found));
             }
             // It slid out of the zone as the belt stopped: run on.
-            plant.run_conveyor(self.belt, true);
+            plant.run_conveyor(&self.feeder.conveyor, true);
         }
     }
 

@@ -70,6 +70,15 @@ pub fn classes_of(scene: &Scene) -> Vec<ColorClass> {
         .collect()
 }
 
+/// The camera perception looks through: `perception.camera`, or the scene's one camera.
+pub(crate) fn perception_camera(scene: &Scene) -> Option<String> {
+    if scene.perception.camera.is_empty() {
+        scene.cameras.keys().next().cloned()
+    } else {
+        Some(scene.perception.camera.clone())
+    }
+}
+
 /// The class of `classes` nearest `rgb`.
 fn nearest_class(classes: &[ColorClass], rgb: [f64; 3]) -> usize {
     let d = |c: &ColorClass| -> f64 { (0..3).map(|i| (c.rgb[i] - rgb[i]).powi(2)).sum() };
@@ -84,11 +93,7 @@ impl Sight {
         if !scene.perception.uses_camera() {
             return None;
         }
-        let camera = if scene.perception.camera.is_empty() {
-            scene.cameras.keys().next()?.clone()
-        } else {
-            scene.perception.camera.clone()
-        };
+        let camera = perception_camera(scene)?;
         let classes = classes_of(scene);
         let class_of = scene
             .cubes
