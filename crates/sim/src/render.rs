@@ -10,7 +10,7 @@
 //! not depend on the number of threads. Reads the cell; writes nothing.
 
 use nalgebra::{Point3, Vector3};
-use rapier3d::math::{Pose, Vector};
+use rapier3d::math::{Matrix, Pose, Vector};
 use rapier3d::parry::bounding_volume::Aabb;
 use rapier3d::parry::query::Ray;
 use rapier3d::parry::shape::Shape;
@@ -23,12 +23,32 @@ use crate::convert::vector_from_na;
 /// The side of a tile, pixels.
 const TILE_PX: u32 = 16;
 
-/// One collider as the camera sees it.
+/// One collider as the camera sees it, with what every ray from the eye shares precomputed
+/// (every ray of a capture starts at the eye).
 struct Target<'a> {
-    shape: &'a dyn Shape,
+    solid: Solid<'a>,
     world_from_shape: Pose,
+    /// The eye in the shape's frame.
+    eye_local: Vector,
+    /// The rotation from the world into the shape's frame, as a matrix.
+    local_from_world: Matrix,
     aabb: Aabb,
+    /// The distance from the eye to the nearest point of `aabb`, m: no ray meets the target
+    /// sooner.
+    nearest_m: f32,
+    /// The pixels `[x0, y0, x1, y1]` (inclusive) that `aabb` may cover.
+    rect_px: [u32; 4],
     albedo_rgb: [f64; 3],
+}
+
+/// A collider's shape, the two the cell is built of cast in closed form.
+enum Solid<'a> {
+    /// A box of these half extents.
+    Cuboid(Vector),
+    /// parry's cylinder (axis y).
+    Cylinder { half_height: f32, radius: f32 },
+    /// Anything else, cast by parry.
+    Other(&'a dyn Shape),
 }
 
 impl Cell {
@@ -40,29 +60,28 @@ impl Cell {
     /// sensor integrates it: an edge's place within the pixel shows in the blend. The depth is
     /// always the centre ray's.
     pub fn render(&self, view: &View, palette: &Palette) -> Frame {
-        let targets = self.targets(palette);
+        let eye = vector_from_na(&view.world_from_camera.translation.vector);
+        let mut targets = self.targets(palette, eye);
         let k = view.intrinsics;
         let tiles_x = k.width_px.div_ceil(TILE_PX);
         let tiles_y = k.height_px.div_ceil(TILE_PX);
         let mut tiles: Vec<Vec<usize>> = vec![Vec::new(); (tiles_x * tiles_y) as usize];
-        for (t, target) in targets.iter().enumerate() {
+        for (t, target) in targets.iter_mut().enumerate() {
             let Some([x0, y0, x1, y1]) = screen_rect(view, &target.aabb) else {
                 continue;
             };
+            target.rect_px = [x0, y0, x1, y1];
             for ty in y0 / TILE_PX..=(y1 / TILE_PX).min(tiles_y - 1) {
                 for tx in x0 / TILE_PX..=(x1 / TILE_PX).min(tiles_x - 1) {
                     tiles[(ty * tiles_x + tx) as usize].push(t);
                 }
             }
         }
-        let eye = vector_from_na(&view.world_from_camera.translation.vector);
-        // Nearest first, so that a near hit culls the farther boxes (the floor) in one test.
-        let nearest: Vec<f32> = targets
-            .iter()
-            .map(|t| (t.aabb.mins.max(eye.min(t.aabb.maxs)) - eye).length())
-            .collect();
+        // Nearest first, so that a ray stops at the first target farther than its hit.
+        let targets = targets;
+        let nearest = |t: &usize| targets[*t].nearest_m;
         for tile in &mut tiles {
-            tile.sort_by(|a, b| nearest[*a].total_cmp(&nearest[*b]));
+            tile.sort_by(|a, b| nearest(a).total_cmp(&nearest(b)));
         }
         let sampler = Sampler {
             targets: &targets,
@@ -136,16 +155,21 @@ impl Cell {
                                 near.push(t);
                             }
                         }
-                        near.sort_by(|a, b| nearest[*a].total_cmp(&nearest[*b]));
-                        *rgb = sampler.area_colour(i as u32, j as u32, &near);
+                        near.sort_by(|a, b| nearest(a).total_cmp(&nearest(b)));
+                        let centre = surfaces[j * width + i];
+                        let centre = (centre.0 != usize::MAX).then(|| {
+                            let k = vision::shade::shade_factor(centre.1.map(f64::from));
+                            targets[centre.0].albedo_rgb.map(|a| a * k)
+                        });
+                        *rgb = sampler.area_colour(i as u32, j as u32, &near, centre);
                     }
                 }
             });
         frame
     }
 
-    /// Every collider with its world pose, bounding box and albedo.
-    fn targets(&self, palette: &Palette) -> Vec<Target<'_>> {
+    /// Every collider with its world pose, bounding box and albedo, as seen from `eye`.
+    fn targets(&self, palette: &Palette, eye: Vector) -> Vec<Target<'_>> {
         let world = self.world();
         let names = self.body_names();
         let pads = self.pad_colliders();
@@ -181,9 +205,25 @@ impl Cell {
             } else {
                 palette.robot_rgb
             };
+            let shape = collider.shape();
+            let solid = if let Some(c) = shape.as_cuboid() {
+                Solid::Cuboid(c.half_extents)
+            } else if let Some(c) = shape.as_cylinder() {
+                Solid::Cylinder {
+                    half_height: c.half_height,
+                    radius: c.radius,
+                }
+            } else {
+                Solid::Other(shape)
+            };
+            let aabb = shape.compute_aabb(&world_from_shape);
             out.push(Target {
-                shape: collider.shape(),
-                aabb: collider.shape().compute_aabb(&world_from_shape),
+                solid,
+                nearest_m: (aabb.mins.max(eye.min(aabb.maxs)) - eye).length(),
+                rect_px: [0, 0, 0, 0],
+                aabb,
+                eye_local: world_from_shape.inverse_transform_point(eye),
+                local_from_world: Matrix::from_quat(world_from_shape.rotation.inverse()),
                 world_from_shape,
                 albedo_rgb,
             });
@@ -242,16 +282,16 @@ impl Sampler<'_> {
 
     /// The same against the targets `among`, nearest first.
     fn sample_among(&self, i: u32, j: u32, du: f32, dv: f32, among: &[usize]) -> Option<Hit> {
-        let unit = Vector::new(
+        // Not normalised: its optical z is 1, so a hit's time of impact is its depth.
+        let optical = Vector::new(
             (i as f32 + du - self.centre_px.0) / self.focal_px,
             (j as f32 + dv - self.centre_px.1) / self.focal_px,
             1.0,
-        )
-        .normalize();
-        let ray = Ray::new(self.eye, self.rotation * unit);
-        let (t, normal, albedo_rgb, target) = cast(self.targets, among, &ray, self.view)?;
-        let depth_m = f64::from(t * unit.z);
+        );
+        let ray = Ray::new(self.eye, self.rotation * optical);
         let [near, far] = self.view.depth_range_m;
+        let (t, normal, albedo_rgb, target) = cast(self.targets, among, (i, j), &ray, far)?;
+        let depth_m = f64::from(t);
         (near..=far).contains(&depth_m).then_some(Hit {
             depth_m,
             normal,
@@ -261,11 +301,15 @@ impl Sampler<'_> {
     }
 
     /// The average colour of pixel `(i, j)` over a regular grid of rays cast against the
-    /// targets `among` (black where they meet nothing).
-    fn area_colour(&self, i: u32, j: u32, among: &[usize]) -> [u8; 3] {
-        let mut sum = [0.0f64; 3];
+    /// targets `among` (black where they meet nothing). The grid's centre ray is the pixel's
+    /// own: `centre` is its shaded colour when it met a surface, which is not cast again.
+    fn area_colour(&self, i: u32, j: u32, among: &[usize], centre: Option<[f64; 3]>) -> [u8; 3] {
+        let mut sum = centre.unwrap_or([0.0; 3]);
         for a in 0..SUBPIXELS {
             for b in 0..SUBPIXELS {
+                if centre.is_some() && 2 * a + 1 == SUBPIXELS && 2 * b + 1 == SUBPIXELS {
+                    continue;
+                }
                 let du = (a as f32 + 0.5) / SUBPIXELS as f32;
                 let dv = (b as f32 + 0.5) / SUBPIXELS as f32;
                 if let Some(hit) = self.sample_among(i, j, du, dv, among) {
@@ -281,42 +325,52 @@ impl Sampler<'_> {
     }
 }
 
-/// The nearest hit of `ray` among the `tile`'s targets: time of impact, world normal, albedo.
+/// The nearest hit of `ray` from the eye through pixel `(i, j)` among the `tile`'s targets,
+/// up to a little past `far_m` of depth: time of impact (the depth, the ray's optical z being
+/// 1), world normal, albedo.
 fn cast(
     targets: &[Target<'_>],
     tile: &[usize],
+    (i, j): (u32, u32),
     ray: &Ray,
-    view: &View,
+    far_m: f64,
 ) -> Option<(f32, [f64; 3], [f64; 3], usize)> {
-    let mut best_t = (view.depth_range_m[1] * 2.0) as f32;
+    let mut best_t = (far_m * 1.001) as f32;
     let mut best = None;
     let inv_dir = Vector::ONE / ray.dir;
+    let length_squared = ray.dir.length_squared();
     for &index in tile {
         let target = &targets[index];
+        // The tile is nearest first: this target and all after it are beyond the hit.
+        if target.nearest_m * target.nearest_m >= best_t * best_t * length_squared {
+            break;
+        }
+        let [x0, y0, x1, y1] = target.rect_px;
+        if i < x0 || i > x1 || j < y0 || j > y1 {
+            continue;
+        }
         if !box_entered_before(&target.aabb, ray.origin, inv_dir, best_t) {
             continue;
         }
-        let hit = if let Some(c) = target.shape.as_cylinder() {
-            cast_cylinder(&target.world_from_shape, c.half_height, c.radius, ray)
-        } else if let Some(c) = target.shape.as_cuboid() {
-            cast_cuboid(&target.world_from_shape, c.half_extents, ray)
-        } else {
-            target
-                .shape
+        let hit = match target.solid {
+            Solid::Cuboid(half_extents) => cast_cuboid(target, half_extents, ray.dir),
+            Solid::Cylinder {
+                half_height,
+                radius,
+            } => cast_cylinder(target, half_height, radius, ray.dir),
+            Solid::Other(shape) => shape
                 .cast_ray_and_get_normal(&target.world_from_shape, ray, best_t, true)
-                .map(|hit| (hit.time_of_impact, hit.normal))
+                .map(|hit| (hit.time_of_impact, hit.normal)),
         };
         if let Some((t, n)) = hit.filter(|(t, _)| *t < best_t) {
             best_t = t;
-            best = Some((
-                t,
-                [f64::from(n.x), f64::from(n.y), f64::from(n.z)],
-                target.albedo_rgb,
-                index,
-            ));
+            best = Some((n, index));
         }
     }
-    best
+    best.map(|(n, index)| {
+        let n = [f64::from(n.x), f64::from(n.y), f64::from(n.z)];
+        (best_t, n, targets[index].albedo_rgb, index)
+    })
 }
 
 /// Whether the ray from `origin` with inverse direction `inv_dir` enters `aabb` before
@@ -329,51 +383,45 @@ fn box_entered_before(aabb: &Aabb, origin: Vector, inv_dir: Vector, max_t: f32) 
     near <= far && near < max_t
 }
 
-/// A ray from outside against a solid box (parry's cuboid of `half_extents`) at
-/// `world_from_shape`, by the slab test in its frame: the time of impact and the world normal
-/// of the face it enters.
-fn cast_cuboid(world_from_shape: &Pose, half_extents: Vector, ray: &Ray) -> Option<(f32, Vector)> {
-    let o = world_from_shape.inverse_transform_point(ray.origin);
-    let d = world_from_shape.rotation.inverse() * ray.dir;
-    let (mut t_in, mut t_out, mut axis) = (0.0f32, f32::INFINITY, usize::MAX);
-    for i in 0..3 {
-        let (oi, di, hi) = (o[i], d[i], half_extents[i]);
-        if di.abs() < 1e-12 {
-            if oi.abs() > hi {
-                return None;
-            }
-            continue;
-        }
-        let (a, b) = ((-hi - oi) / di, (hi - oi) / di);
-        let (near, far) = if a < b { (a, b) } else { (b, a) };
-        if near > t_in {
-            t_in = near;
-            axis = i;
-        }
-        t_out = t_out.min(far);
-        if t_in > t_out {
-            return None;
-        }
+/// A ray from the eye with world direction `dir` against a solid box (parry's cuboid of
+/// `half_extents`) at the target's pose, by the slab test in its frame: the time of impact
+/// and the world normal of the face it enters.
+fn cast_cuboid(target: &Target<'_>, half_extents: Vector, dir: Vector) -> Option<(f32, Vector)> {
+    let o = target.eye_local;
+    let d = target.local_from_world * dir;
+    // Each axis's slab: entered and left at a and b (in either order). A direction component
+    // of 0 gives infinities of one sign (outside the slab: never inside) or of both (inside:
+    // no bound).
+    let inv = Vector::ONE / d;
+    let a = (-half_extents - o) * inv;
+    let b = (half_extents - o) * inv;
+    let (near, far) = (a.min(b), a.max(b));
+    let t_in = near.max_element();
+    // Not entered, entered behind the eye, or the eye inside the box.
+    if !(t_in > 0.0 && t_in <= far.min_element()) {
+        return None;
     }
-    if axis == usize::MAX {
-        return None; // the camera is inside the box
-    }
-    let mut n = Vector::ZERO;
-    n[axis] = -d[axis].signum();
-    Some((t_in, world_from_shape.rotation * n))
+    let n = if near.x == t_in {
+        Vector::new(-d.x.signum(), 0.0, 0.0)
+    } else if near.y == t_in {
+        Vector::new(0.0, -d.y.signum(), 0.0)
+    } else {
+        Vector::new(0.0, 0.0, -d.z.signum())
+    };
+    Some((t_in, target.world_from_shape.rotation * n))
 }
 
-/// A ray from outside against a solid cylinder (parry's: axis y, `half_height`, `radius`) at
-/// `world_from_shape`, in closed form (parry casts rays on cylinders by GJK, about ten times
-/// slower): the time of impact and the world normal.
+/// A ray from the eye with world direction `dir` against a solid cylinder (parry's: axis y,
+/// `half_height`, `radius`) at the target's pose, in closed form (parry casts rays on
+/// cylinders by GJK, about ten times slower): the time of impact and the world normal.
 fn cast_cylinder(
-    world_from_shape: &Pose,
+    target: &Target<'_>,
     half_height: f32,
     radius: f32,
-    ray: &Ray,
+    dir: Vector,
 ) -> Option<(f32, Vector)> {
-    let o = world_from_shape.inverse_transform_point(ray.origin);
-    let d = world_from_shape.rotation.inverse() * ray.dir;
+    let o = target.eye_local;
+    let d = target.local_from_world * dir;
     let mut best: Option<(f32, Vector)> = None;
     let mut keep = |t: f32, n: Vector| {
         if t >= 0.0 && best.is_none_or(|(b, _)| t < b) {
@@ -403,7 +451,7 @@ fn cast_cylinder(
             keep(t, Vector::new(0.0, y.signum(), 0.0));
         }
     }
-    best.map(|(t, n)| (t, world_from_shape.rotation * n))
+    best.map(|(t, n)| (t, target.world_from_shape.rotation * n))
 }
 
 /// The pixels `[x0, y0, x1, y1]` (inclusive) that a world box may cover; the whole image when

@@ -10,19 +10,17 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// A number of mean 0 and standard deviation 1 for pixel `index` of the capture seeded
-/// `seed`, nearly Gaussian: the sum of eight uniform numbers (16 bits each, from two hashes),
-/// centred and scaled (Irwin-Hall; its tails end at 4.9 standard deviations). No `ln` or
-/// `cos`: a 320 x 240 capture draws 77k of them.
+/// `seed`, nearly Gaussian: the sum of four uniform numbers (the four 16-bit words of one
+/// hash), centred and scaled (Irwin-Hall of order 4: its tails end at 3.5 standard
+/// deviations, and its kurtosis is 2.7 against a Gaussian's 3). No `ln` or `cos`, and one
+/// hash: a 320 x 240 capture draws 77k of them.
 pub fn gaussian(seed: u64, index: u64) -> f64 {
-    let a = mix(seed ^ mix(index.wrapping_mul(2)));
-    let b = mix(seed ^ mix(index.wrapping_mul(2) + 1));
-    let sum: u64 = (0..4)
-        .map(|k| ((a >> (16 * k)) & 0xFFFF) + ((b >> (16 * k)) & 0xFFFF))
-        .sum();
+    let a = mix(seed ^ mix(index));
+    let sum = (a & 0xFFFF) + ((a >> 16) & 0xFFFF) + ((a >> 32) & 0xFFFF) + (a >> 48);
     // Each uniform is (x + 0.5) / 65536: mean 1/2, variance 1/12.
-    let mean = 8.0 * 0.5;
-    let sum = (sum as f64 + 8.0 * 0.5) / 65536.0;
-    (sum - mean) * (12.0f64 / 8.0).sqrt()
+    const N: f64 = 4.0;
+    let sum = (sum as f64 + N * 0.5) / 65536.0;
+    (sum - N * 0.5) * (12.0f64 / N).sqrt()
 }
 
 #[cfg(test)]

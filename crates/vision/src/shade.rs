@@ -14,8 +14,9 @@ pub const AMBIENT: f64 = 0.3;
 /// The colour of a surface of `albedo_rgb` (each in [0, 1]) with outward normal `normal`
 /// (world frame, unit), 8 bits per channel.
 pub fn shade(albedo_rgb: [f64; 3], normal: [f64; 3]) -> [u8; 3] {
-    let k = shade_factor(normal);
-    albedo_rgb.map(|a| (a * k * 255.0 + 0.5).clamp(0.0, 255.0) as u8)
+    let k = shade_factor(normal) * 255.0;
+    // A float-to-integer `as` saturates: below 0 gives 0, above 255 gives 255.
+    albedo_rgb.map(|a| (a * k + 0.5) as u8)
 }
 
 /// How bright a surface with outward `normal` is, as a share of its albedo:
