@@ -201,16 +201,15 @@ fn plan(args: &Args) -> anyhow::Result<bool> {
         if !args.missions.is_empty() && !args.missions.contains(&mission.name) {
             continue;
         }
-        let mut cell = sim::Cell::new(&scene)?;
+        let cell = sim::Cell::new(&scene)?;
         let model = cellrun::controller_model(&scene, &cell)?;
-        let options = runner::RunOptions { seed: args.seed };
         if !printed_matrix {
             let acm = cellrun::self_collision(&scene, &cell, &model);
             let _ = write!(out, "{}", cellrun::text::self_collision_text(&acm));
             printed_matrix = true;
         }
         let _ = writeln!(out, "mission {}:", mission.name);
-        let planned = runner::plan_mission(&mut cell, &scene, mission, &model, &options)?;
+        let planned = cellrun::plan_on_cell(cell, &scene, mission, &model, args.seed)?;
         all &= planned.is_ok();
         let _ = write!(out, "{}", cellrun::text::plan_text(&planned));
     }

@@ -134,6 +134,82 @@ fn a_mission_by_rule_sorts_what_the_camera_finds_and_stacks_one_colour() {
 }
 
 #[test]
+fn a_cube_found_only_once_another_is_moved_off_it_is_sorted_in_the_next_round() {
+    // blue starts on red1: the first look finds blue and green_small but not red1 (its top is
+    // hidden); the look after those two tasks finds red1, and a second round sorts it.
+    let dir = scratch("rounds");
+    let args = [
+        "--scene",
+        "scenes/camera.toml",
+        "--set",
+        "cubes.blue.position_m=[-0.10, 0.50, 0.775]",
+        "--set",
+        "missions=[{ name = \"sort\", rules = [{ color = \"red\", table = \"left\" }, { color = \"green\", table = \"right\" }, { color = \"blue\", table = \"right\" }] }]",
+        "--quiet",
+    ];
+    let (code, text, stderr) = mission(&dir, "rounds", &args);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Value = serde_json::from_str(&text).expect("a JSON report");
+    let cubes: Vec<&str> = tasks(&report)
+        .iter()
+        .map(|t| t["cube"].as_str().expect("a cube"))
+        .collect();
+    // The rules' order is red, green, blue: red1 is last only because it was found last.
+    assert_eq!(cubes, ["green_small", "blue", "red1"]);
+    let red1 = tasks(&report)[2];
+    assert_eq!(red1["perception"]["seen"], true, "{red1}");
+    let scene = scene::Scene::load(&repo().join("scenes/camera.toml"), &[]).expect("the scene");
+    let left = &scene.tables["left"];
+    let cube = report["missions"][0]["cubes"]
+        .as_array()
+        .expect("cubes")
+        .iter()
+        .find(|c| c["name"] == "red1")
+        .expect("red1 is judged");
+    let at = cube["final_m"].as_array().expect("final_m");
+    assert!(
+        (f(&at[0]) - left.center_m[0]).abs() < left.size_m[0] / 2.0,
+        "{cube}"
+    );
+    assert!(
+        (f(&at[1]) - left.center_m[1]).abs() < left.size_m[1] / 2.0,
+        "{cube}"
+    );
+}
+
+#[test]
+fn a_cube_of_a_rules_colour_the_camera_never_finds_fails_the_mission_as_not_seen() {
+    // red2 stands on a table behind the robot, out of the camera's view: the rules sort what
+    // the camera finds, and the report says which cube it never saw.
+    let dir = scratch("never");
+    let args = [
+        "--scene",
+        "scenes/camera.toml",
+        "--set",
+        "tables.back={center_m=[0.0,-0.55], top_z_m=0.7, size_m=[0.4,0.3]}",
+        "--set",
+        "cubes.red2={position_m=[0.0,-0.55,0.725], size_m=0.05, mass_kg=0.1}",
+        "--set",
+        "missions=[{ name = \"sort\", rules = [{ color = \"red\", table = \"left\" }, { color = \"green\", table = \"right\" }] }]",
+        "--quiet",
+    ];
+    let (code, text, stderr) = mission(&dir, "never", &args);
+    assert_eq!(code, 1, "{stderr}");
+    let report: Value = serde_json::from_str(&text).expect("a JSON report");
+    let cubes: Vec<&str> = tasks(&report)
+        .iter()
+        .map(|t| t["cube"].as_str().expect("a cube"))
+        .collect();
+    assert_eq!(cubes, ["red1", "green_small"]);
+    let failures = report["missions"][0]["failures"]
+        .as_array()
+        .expect("failures");
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert_eq!(failures[0]["kind"], "not_seen");
+    assert_eq!(failures[0]["cube"], "red2");
+}
+
+#[test]
 fn the_same_camera_scene_and_seed_give_the_same_report() {
     let dir = scratch("determinism");
     let args = ["--scene", "scenes/camera.toml", "--seed", "5", "--quiet"];

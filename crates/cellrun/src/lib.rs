@@ -456,6 +456,28 @@ impl Plant for Observed<'_> {
     }
 }
 
+/// Plans `mission` on `cell` (freshly built from `scene`) as `runner::plan_mission` does,
+/// with the cell's cameras in the loop as in a run (`--plan` of a scene whose perception is
+/// the camera looks through it; the run's `seed` seeds the captures' noise).
+pub fn plan_on_cell(
+    cell: Cell,
+    scene: &ValidScene,
+    mission: &scene::Mission,
+    model: &UrModel,
+    seed: u64,
+) -> Result<Result<runner::MissionPlan, runner::Failure>, runner::MissionError> {
+    let mut observer = NoObserver;
+    let mut plant = Observed {
+        cell,
+        observer: &mut observer,
+        scene,
+        seed,
+        captures: 0,
+        next_capture_s: scene.cameras.keys().map(|_| 0.0).collect(),
+    };
+    runner::plan_mission(&mut plant, scene, mission, model, &RunOptions { seed })
+}
+
 /// The robot's allowed-collision matrix as a mission's planner derives it on `cell` (freshly
 /// built, at the home pose): its shapes at the open width and at every cube's, the scene's
 /// largest cube held at the TCP, [`geometry::DEFAULT_SAMPLES`] configurations within

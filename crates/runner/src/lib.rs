@@ -122,7 +122,7 @@ pub fn plan_mission<P: Plant>(
     }
     let mut exec = Exec::new(plant, scene, model, options);
     let mission = &expanded(&mut exec, mission)?;
-    match preplan(&mut exec, mission) {
+    match preplan(&mut exec, mission, 0) {
         Ok(plans) => Ok(Ok(plans)),
         Err(Stop::Failed(f)) => Ok(Err(f)),
         Err(Stop::Error(e)) => Err(e),
@@ -134,12 +134,29 @@ fn expanded<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<Missi
     if mission.rules.is_empty() {
         return Ok(mission.clone());
     }
-    let seen = match exec.observed_poses() {
-        Ok(seen) => seen,
+    Ok(Mission {
+        name: mission.name.clone(),
+        tasks: next_round(exec, mission, &[])?,
+        rules: Vec::new(),
+        inspect: None,
+    })
+}
+
+/// The tasks that the rules of `mission` make of a fresh look: the cubes it finds that none of
+/// the tasks `done` moved.
+fn next_round<P: Plant>(
+    exec: &mut Exec<'_, P>,
+    mission: &Mission,
+    done: &[scene::Task],
+) -> Result<Vec<scene::Task>, MissionError> {
+    let (found, believed) = match exec.found_and_believed() {
+        Ok(poses) => poses,
         Err(Stop::Error(e)) => return Err(e),
-        Err(Stop::Failed(_)) => BTreeMap::new(),
+        Err(Stop::Failed(_)) => return Ok(Vec::new()),
     };
-    Ok(rules::expand(exec.scene, mission, &seen))
+    Ok(rules::more_tasks(
+        exec.scene, mission, &found, &believed, done,
+    ))
 }
 
 /// The plans of a mission, in the order it is done.
@@ -152,12 +169,18 @@ pub struct MissionPlan {
     pub plans: Vec<TaskPlan>,
 }
 
-fn preplan<P: Plant>(exec: &mut Exec<'_, P>, mission: &Mission) -> Result<MissionPlan, Stop> {
+/// Plans the tasks of `mission` from `first` (0-based) on, from a fresh look (the earlier
+/// ones are done).
+fn preplan<P: Plant>(
+    exec: &mut Exec<'_, P>,
+    mission: &Mission,
+    first: usize,
+) -> Result<MissionPlan, Stop> {
     let mut seen = exec.observed_poses()?;
-    exec.check_all_seen(&mission.tasks)?;
+    exec.check_all_seen(&mission.tasks, first)?;
     let mut q = exec.hold_q();
     let mut plans = Vec::new();
-    let mut remaining: Vec<usize> = (0..mission.tasks.len()).collect();
+    let mut remaining: Vec<usize> = (first..mission.tasks.len()).collect();
     let mut order = Vec::new();
     while !remaining.is_empty() {
         let i = match order::next_task(exec.scene, &mission.tasks, &remaining, &seen) {
@@ -210,7 +233,8 @@ pub fn run_mission<P: Plant>(
         return inspect::run(plant, scene, mission, inspect, model, options);
     }
     let mut exec = Exec::new(plant, scene, model, options);
-    let mission = &expanded(&mut exec, mission)?;
+    let rules = mission;
+    let mut mission = expanded(&mut exec, rules)?;
     let mut failures = Vec::new();
     let mut tasks: Vec<TaskReport> = mission
         .tasks
@@ -219,47 +243,48 @@ pub fn run_mission<P: Plant>(
         .map(|(i, t)| TaskReport::not_attempted(i + 1, &t.cube))
         .collect();
     let mut order = Vec::new();
-    match preplan(&mut exec, mission) {
-        Err(Stop::Failed(f)) => {
-            if let Some(t) = f.task.and_then(|i| tasks.get_mut(i - 1)) {
-                t.status = TaskStatus::Failed;
-            }
-            failures.push(f);
+    let mut first = 0;
+    // A mission by rule goes on in rounds: after its tasks, a fresh look, and tasks for the
+    // cubes found then that no task has moved, until a look finds none.
+    while run_round(
+        &mut exec,
+        &mission,
+        first,
+        &mut tasks,
+        &mut order,
+        &mut failures,
+    )? {
+        if rules.rules.is_empty() {
+            break;
         }
-        Err(Stop::Error(e)) => return Err(e),
-        Ok(plan) => {
-            order = plan.order;
-            for i in order.iter().map(|n| n - 1) {
-                let task = &mission.tasks[i];
-                tracing::info!(mission = %mission.name, task = i + 1, cube = %task.cube, "task");
-                exec.task_deadline_s = exec.plant.time_s() + scene.limits.task_timeout_s;
-                tasks[i].status = TaskStatus::Failed;
-                match exec.run_task(i + 1, task, &mut tasks[i]) {
-                    Ok(()) => {}
-                    Err(Stop::Failed(f)) => {
-                        tracing::warn!(kind = %f.kind, detail = %f.detail, "task failed");
-                        failures.append(&mut exec.pending);
-                        if let Some(held) = exec.watch.held.as_ref() {
-                            tasks[i].grasp = Some(held.grasp.clone());
-                        }
-                        failures.push(f);
-                        break;
-                    }
-                    Err(Stop::Error(e)) => return Err(e),
-                }
-                let pending = std::mem::take(&mut exec.pending);
-                let disturbed = exec.watch.disturbance.take();
-                let stop = !pending.is_empty() || disturbed.is_some();
-                failures.extend(pending);
-                if let Some(f) = disturbed {
-                    failures.push(exec.failure(f.kind, f.cube.as_deref(), f.detail));
-                }
-                if stop {
-                    break;
-                }
-            }
+        let next = next_round(&mut exec, rules, &mission.tasks)?;
+        if next.is_empty() {
+            break;
+        }
+        first = mission.tasks.len();
+        for task in next {
+            tasks.push(TaskReport::not_attempted(
+                mission.tasks.len() + 1,
+                &task.cube,
+            ));
+            mission.tasks.push(task);
         }
     }
+    if !rules.rules.is_empty() && failures.is_empty() {
+        // The judge's view (the truth), as the report's: cubes of a rule's colour the camera
+        // never found, away from their rule's table.
+        let truth: BTreeMap<String, Isometry3<f64>> = scene
+            .cubes
+            .keys()
+            .filter_map(|n| Some((n.clone(), exec.plant.cube_pose(n)?)))
+            .collect();
+        for cube in rules::never_found(scene, rules, &mission.tasks, &truth) {
+            let why = exec.unseen_why(&cube).unwrap_or_default();
+            let detail = format!("cube {cube} of a rule's colour never seen: {why}");
+            failures.push(exec.failure(FailureKind::NotSeen, Some(&cube), detail));
+        }
+    }
+    let mission = &mission;
     // Settle before judging (the gripper was opened and withdrawn by the last task, or the
     // arm stopped where a failure left it); a mission out of time is judged as it stands.
     exec.task_deadline_s = f64::INFINITY;
@@ -296,6 +321,61 @@ pub fn run_mission<P: Plant>(
         order,
         inspection: None,
     })
+}
+
+/// Plans and runs the tasks of `mission` from `first` (0-based) on, in the order the plan
+/// gives (appended to `order`), each into its report in `tasks`; the failures into
+/// `failures`. Whether every one of them ran without a failure or a disturbance.
+fn run_round<P: Plant>(
+    exec: &mut Exec<'_, P>,
+    mission: &Mission,
+    first: usize,
+    tasks: &mut [TaskReport],
+    order: &mut Vec<usize>,
+    failures: &mut Vec<Failure>,
+) -> Result<bool, MissionError> {
+    let plan = match preplan(exec, mission, first) {
+        Err(Stop::Failed(f)) => {
+            if let Some(t) = f.task.and_then(|i| tasks.get_mut(i - 1)) {
+                t.status = TaskStatus::Failed;
+            }
+            failures.push(f);
+            return Ok(false);
+        }
+        Err(Stop::Error(e)) => return Err(e),
+        Ok(plan) => plan,
+    };
+    order.extend(&plan.order);
+    for i in plan.order.iter().map(|n| n - 1) {
+        let task = &mission.tasks[i];
+        tracing::info!(mission = %mission.name, task = i + 1, cube = %task.cube, "task");
+        exec.task_deadline_s = exec.plant.time_s() + exec.scene.limits.task_timeout_s;
+        tasks[i].status = TaskStatus::Failed;
+        match exec.run_task(i + 1, task, &mut tasks[i]) {
+            Ok(()) => {}
+            Err(Stop::Failed(f)) => {
+                tracing::warn!(kind = %f.kind, detail = %f.detail, "task failed");
+                failures.append(&mut exec.pending);
+                if let Some(held) = exec.watch.held.as_ref() {
+                    tasks[i].grasp = Some(held.grasp.clone());
+                }
+                failures.push(f);
+                return Ok(false);
+            }
+            Err(Stop::Error(e)) => return Err(e),
+        }
+        let pending = std::mem::take(&mut exec.pending);
+        let disturbed = exec.watch.disturbance.take();
+        let stop = !pending.is_empty() || disturbed.is_some();
+        failures.extend(pending);
+        if let Some(f) = disturbed {
+            failures.push(exec.failure(f.kind, f.cube.as_deref(), f.detail));
+        }
+        if stop {
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
 
 /// One failure per kind and cube: a disturbance seen during a task and again after the

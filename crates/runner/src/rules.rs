@@ -1,11 +1,13 @@
 //! Missions by rule (`rules = [{ color = "red", table = "left" }, ...]`): the rules become
-//! tasks once the controller has looked, one per cube found of a rule's colour.
+//! tasks once the controller has looked, one per cube found of a rule's colour; after the
+//! last of them the controller looks again, and the cubes found then that no task has moved
+//! yet become the next round of tasks (until a look finds none).
 //!
-//! - The cubes of a rule's colour class (the class nearest each cube's colour), in name order;
-//!   a cube seen already on the rule's table is left where it is (with `stack`, the first such
-//!   is the stack's base).
+//! - The cubes found of a rule's colour class (the class nearest each cube's colour), in name
+//!   order; a cube seen already on the rule's table is left where it is (with `stack`, the
+//!   highest such, the first by name among equals, is the stack's top).
 //! - Without `stack` each cube gets a free spot of its own on the table; with `stack` the first
-//!   gets a free spot and each next goes on the one before.
+//!   gets a free spot (when the table has no stack yet) and each next goes on the one before.
 //! - Free spots: a grid of [`SPOT_SPACING_M`] over the table's top, [`SPOT_MARGIN_M`] in from
 //!   its edges, nearest the centre first, none within [`SPOT_SPACING_M`] of a cube seen or of a
 //!   spot already given. A cube with no free spot left gets no task (it is logged).
@@ -23,42 +25,49 @@ pub const SPOT_SPACING_M: f64 = 0.12;
 /// How far inside a table's edge a spot's centre stays, m.
 pub const SPOT_MARGIN_M: f64 = 0.05;
 
-/// The mission of tasks that `mission`'s rules make of the cubes `seen` (every cube the
-/// controller knows where it is); `mission` itself when it has no rules.
-pub fn expand(
+/// The next round of `mission`'s rules: tasks for the cubes `found` (where a look found them)
+/// that none of the tasks `done` moves. `believed` is every cube where the controller
+/// believes it (the found ones among them): no free spot is given within reach of one.
+pub fn more_tasks(
     scene: &Scene,
     mission: &Mission,
-    seen: &BTreeMap<String, Isometry3<f64>>,
-) -> Mission {
-    if mission.rules.is_empty() {
-        return mission.clone();
-    }
-    let mut taken: Vec<[f64; 2]> = seen
+    found: &BTreeMap<String, Isometry3<f64>>,
+    believed: &BTreeMap<String, Isometry3<f64>>,
+    done: &[Task],
+) -> Vec<Task> {
+    let mut taken: Vec<[f64; 2]> = believed
         .values()
         .map(|p| [p.translation.x, p.translation.y])
         .collect();
+    let moved = |name: &str| done.iter().any(|t| t.cube == name);
     let mut tasks = Vec::new();
     for rule in &mission.rules {
         let Some(table) = scene.tables.get(&rule.table) else {
             continue;
         };
-        let on_table = |p: &Isometry3<f64>| {
-            (p.translation.x - table.center_m[0]).abs() < table.size_m[0] / 2.0
-                && (p.translation.y - table.center_m[1]).abs() < table.size_m[1] / 2.0
-        };
-        let mut below: Option<String> = None;
-        for (name, pose) in seen {
-            if scene.class_of_cube(name).as_deref() != Some(rule.color.as_str()) {
-                continue;
-            }
-            if on_table(pose) {
-                if rule.stack && below.is_none() {
-                    below = Some(name.clone());
+        let on_table = |p: &Isometry3<f64>| on(table, p);
+        let of_rule =
+            |name: &str| scene.class_of_cube(name).as_deref() == Some(rule.color.as_str());
+        // The stack's top: the highest cube of the colour on the table (one more than half an
+        // edge above another counts as higher; the first by name among equals).
+        let mut below: Option<(String, f64)> = None;
+        if rule.stack {
+            for (name, pose) in believed {
+                let z = pose.translation.z;
+                let higher = below.as_ref().is_none_or(|(under, top_z)| {
+                    z > top_z + scene.cubes.get(under).map_or(0.05, |c| c.size_m) / 2.0
+                });
+                if of_rule(name) && on_table(pose) && higher {
+                    below = Some((name.clone(), z));
                 }
+            }
+        }
+        for (name, pose) in found {
+            if !of_rule(name) || moved(name) || on_table(pose) {
                 continue;
             }
             let place = match (&below, rule.stack) {
-                (Some(under), true) => Place::OnCube { on: under.clone() },
+                (Some((under, _)), true) => Place::OnCube { on: under.clone() },
                 _ => match free_spot(table, &taken) {
                     Some(at) => {
                         taken.push([table.center_m[0] + at[0], table.center_m[1] + at[1]]);
@@ -73,7 +82,7 @@ pub fn expand(
                     }
                 },
             };
-            below = Some(name.clone());
+            below = Some((name.clone(), f64::INFINITY));
             tasks.push(Task {
                 cube: name.clone(),
                 place,
@@ -82,12 +91,39 @@ pub fn expand(
             });
         }
     }
-    Mission {
-        name: mission.name.clone(),
-        tasks,
-        rules: Vec::new(),
-        inspect: None,
+    tasks
+}
+
+/// The cubes of a rule's colour that no task of `done` moves and that stand off their rule's
+/// table in `poses`: the ones the rules left where they were.
+pub(crate) fn never_found(
+    scene: &Scene,
+    mission: &Mission,
+    done: &[Task],
+    poses: &BTreeMap<String, Isometry3<f64>>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for (name, pose) in poses {
+        let class = scene.class_of_cube(name);
+        let Some(rule) = mission
+            .rules
+            .iter()
+            .find(|r| class.as_deref() == Some(r.color.as_str()))
+        else {
+            continue;
+        };
+        let on_table = scene.tables.get(&rule.table).is_some_and(|t| on(t, pose));
+        if !on_table && !done.iter().any(|t| &t.cube == name) {
+            out.push(name.clone());
+        }
     }
+    out
+}
+
+/// Whether `pose`'s centre is over `table`'s top.
+fn on(table: &scene::Table, pose: &Isometry3<f64>) -> bool {
+    (pose.translation.x - table.center_m[0]).abs() < table.size_m[0] / 2.0
+        && (pose.translation.y - table.center_m[1]).abs() < table.size_m[1] / 2.0
 }
 
 /// The free spot of `table` nearest its centre, as an offset from it.

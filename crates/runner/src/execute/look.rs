@@ -18,6 +18,9 @@ fn quarter_deg(yaw_rad: f64) -> f64 {
     ((yaw_rad + q / 2.0).rem_euclid(q) - q / 2.0).to_degrees()
 }
 
+/// Cubes by name, with a pose each.
+type Poses = BTreeMap<String, Isometry3<f64>>;
+
 fn yaw_of(pose: &Isometry3<f64>) -> f64 {
     let x = pose.rotation * nalgebra::Vector3::x();
     x.y.atan2(x.x)
@@ -30,6 +33,27 @@ impl<P: Plant> Exec<'_, P> {
         let sight = self.sight.as_mut()?;
         sight.look(&mut *self.plant);
         Some(sight.poses())
+    }
+
+    /// A fresh look: the cubes it found (every cube with the truth as the source), and every
+    /// cube where the controller believes it (the found ones where they were found).
+    pub(crate) fn found_and_believed(&mut self) -> Result<(Poses, Poses), Stop> {
+        let believed = self.observed_poses()?;
+        let found = match self.sight.as_ref() {
+            Some(sight) => believed
+                .iter()
+                .filter(|(name, _)| sight.last.seen.contains_key(*name))
+                .map(|(name, pose)| (name.clone(), *pose))
+                .collect(),
+            None => believed.clone(),
+        };
+        Ok((found, believed))
+    }
+
+    /// Why the last look did not find `name`; `None` when it did, or with the truth as the
+    /// source.
+    pub(crate) fn unseen_why(&self, name: &str) -> Option<String> {
+        self.sight.as_ref()?.last.unseen.get(name).cloned()
     }
 
     /// The cube `name` as the camera perception has it: in the hand, where it was gripped;
@@ -87,15 +111,15 @@ impl<P: Plant> Exec<'_, P> {
         Ok(())
     }
 
-    /// Before planning a whole mission from the first look: `not_seen` for the first task
-    /// whose cube (or the cube it goes on) that look did not find, unless an earlier task
-    /// puts it where it is wanted.
-    pub(crate) fn check_all_seen(&mut self, tasks: &[Task]) -> Result<(), Stop> {
+    /// Before planning the tasks from `first` (0-based) on from a look: `not_seen` for the
+    /// first of them whose cube (or the cube it goes on) that look did not find, unless an
+    /// earlier one of them puts it where it is wanted.
+    pub(crate) fn check_all_seen(&mut self, tasks: &[Task], first: usize) -> Result<(), Stop> {
         let Some(sight) = self.sight.as_ref() else {
             return Ok(());
         };
         let mut moved: Vec<&str> = Vec::new();
-        for (i, task) in tasks.iter().enumerate() {
+        for (i, task) in tasks.iter().enumerate().skip(first) {
             let mut needed = vec![task.cube.as_str()];
             if let Place::OnCube { on } = &task.place {
                 needed.push(on.as_str());

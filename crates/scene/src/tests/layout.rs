@@ -24,8 +24,13 @@ fn cubes_must_rest_on_a_table_top() {
         "cubes.red.position_m",
         "over no table",
     );
-    // A cube starting on another cube is not resting on a table.
-    let p = with_sets(&["cubes.red.position_m=[0.0, 0.50, 0.775]"]);
+    // A cube may start on another cube (a stack to take apart): its bottom on the other's
+    // top, its centre over that top.
+    ok(BASE, &["cubes.red.position_m=[0.01, 0.51, 0.775]"]);
+    // But not floating 1 cm above it, nor with its centre beyond the other's top.
+    let p = with_sets(&["cubes.red.position_m=[0.0, 0.50, 0.785]"]);
+    has(&p, "cubes.red.position_m", "above the top of table front");
+    let p = with_sets(&["cubes.red.position_m=[0.0, 0.53, 0.775]"]);
     has(&p, "cubes.red.position_m", "above the top of table front");
 }
 

@@ -169,14 +169,15 @@ fn layout(scene: &Scene, broken: &Broken, out: &mut Vec<Problem>) {
         robot_base(scene, &tables, out);
     }
 
-    // Each cube rests on one table top and is inside no table and no other cube.
+    // Each cube rests on one table top (or on a cube that does) and is inside no table and no
+    // other cube.
     let cubes: Vec<(&String, &Cube)> = scene
         .cubes
         .iter()
         .filter(|(name, c)| !broken.cubes.contains(*name) && c.size_m > 0.0)
         .collect();
     for (name, cube) in &cubes {
-        cube_on_table(name, cube, &tables, out);
+        cube_on_table(name, cube, &tables, &cubes, out);
     }
     for (i, (name_a, a)) in cubes.iter().enumerate() {
         for (name_b, b) in cubes.iter().skip(i + 1) {
@@ -247,11 +248,29 @@ fn robot_base(scene: &Scene, tables: &[(&String, &Table)], out: &mut Vec<Problem
     out.push(Problem::new("robot.base_position_m", message));
 }
 
-fn cube_on_table(name: &str, cube: &Cube, tables: &[(&String, &Table)], out: &mut Vec<Problem>) {
+/// Whether `cube` stands on one of `cubes`: its bottom on that cube's top (within
+/// [`REST_TOLERANCE_M`]) and its centre over that top, as a stack starts.
+fn on_a_cube(cube: &Cube, cubes: &[(&String, &Cube)]) -> bool {
+    let (bottom, _) = cube_z(cube);
+    let centre = Footprint::of_cube(cube).center;
+    cubes.iter().any(|(_, under)| {
+        let (_, top) = cube_z(under);
+        (bottom - top).abs() <= REST_TOLERANCE_M && Footprint::of_cube(under).contains(centre, 0.0)
+    })
+}
+
+fn cube_on_table(
+    name: &str,
+    cube: &Cube,
+    tables: &[(&String, &Table)],
+    cubes: &[(&String, &Cube)],
+    out: &mut Vec<Problem>,
+) {
     let path = keys::join(&keys::join("cubes", name), "position_m");
     let footprint = Footprint::of_cube(cube);
     let (bottom, _) = cube_z(cube);
     let centre = footprint.center;
+    let stacked = on_a_cube(cube, cubes);
 
     // The supporting table: the one under the cube's centre whose top is nearest its bottom.
     let support = tables
@@ -266,7 +285,7 @@ fn cube_on_table(name: &str, cube: &Cube, tables: &[(&String, &Table)], out: &mu
     match support {
         Some((table_name, table)) => {
             let gap = bottom - table.top_z_m;
-            if gap.abs() > REST_TOLERANCE_M {
+            if gap.abs() > REST_TOLERANCE_M && !(stacked && gap > 0.0) {
                 let (how, dist) = if gap > 0.0 {
                     ("above", gap)
                 } else {
@@ -276,7 +295,8 @@ fn cube_on_table(name: &str, cube: &Cube, tables: &[(&String, &Table)], out: &mu
                     path.clone(),
                     format!(
                         "the cube's bottom (z = {}) is {} m {how} the top of table {} \
-                         (top_z_m = {}): cubes must start resting on a table (tolerance {} m)",
+                         (top_z_m = {}): cubes must start resting on a table or on a cube \
+                         (tolerance {} m)",
                         metres(bottom),
                         metres(dist),
                         keys::key(table_name),
