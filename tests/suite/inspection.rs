@@ -94,6 +94,53 @@ fn the_line_sorts_every_piece_from_the_camera_alone() {
 }
 
 #[test]
+fn with_good_stack_the_good_pieces_go_up_one_stack() {
+    // The scene's four good pieces: the first on a free spot of the left table, each next on
+    // the one before (believed where the controller put it: the belt's camera does not see
+    // the stack).
+    let dir = scratch("stack");
+    let (code, report, stderr) = line(&dir, "stack", &["missions[0].inspect.good_stack=true"]);
+    assert_eq!(code, 0, "{stderr}");
+    let line = inspection(&report);
+    assert_eq!(count(&line["sorted_right"]), 6, "{line}");
+    let good: Vec<&str> = line["results"]
+        .as_array()
+        .expect("results")
+        .iter()
+        .filter(|r| r["defect"].is_null())
+        .map(|r| r["name"].as_str().expect("a name"))
+        .collect();
+    assert_eq!(good.len(), 4, "{line}");
+    let final_of = |name: &str| -> Vec<f64> {
+        let cube = report["missions"][0]["cubes"]
+            .as_array()
+            .expect("cubes")
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("{name} is judged"));
+        cube["final_m"]
+            .as_array()
+            .expect("final_m")
+            .iter()
+            .map(|v| v.as_f64().expect("a number"))
+            .collect()
+    };
+    let base = final_of(good[0]);
+    for (k, name) in good.iter().enumerate() {
+        let at = final_of(name);
+        // One 5 cm edge above the one before, within the placement tolerance in x, y.
+        assert!(
+            (at[0] - base[0]).hypot(at[1] - base[1]) < 0.005,
+            "{name}: {at:?}"
+        );
+        assert!(
+            (at[2] - base[2] - 0.05 * k as f64).abs() < 0.003,
+            "{name}: {at:?}"
+        );
+    }
+}
+
+#[test]
 fn a_belt_without_friction_carries_nothing_and_the_line_fails() {
     let dir = scratch("frictionless");
     let sets = [
@@ -226,6 +273,11 @@ fn a_wrong_line_key_is_one_line_naming_the_file_and_key() {
             "perception.source=\"truth\"",
             "missions[0].inspect",
             "source = \"camera\"",
+        ),
+        (
+            "missions[0].inspect.good_stack=1",
+            "missions[0].inspect.good_stack",
+            "expected true or false",
         ),
     ];
     for (set, key, words) in cases {

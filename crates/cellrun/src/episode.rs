@@ -65,10 +65,18 @@ pub fn start_episode(
     }
     let cell = Cell::new(&perturbed)?;
     let model = controller_model(&perturbed, &cell)?;
-    Episode::new(cell, &perturbed, chosen, model, &RunOptions { seed }).map_err(|source| {
-        RunError::Mission {
-            mission: chosen.name.clone(),
-            source,
-        }
+    Episode::new(
+        cell,
+        &perturbed,
+        chosen,
+        model,
+        &RunOptions {
+            seed,
+            ..RunOptions::default()
+        },
+    )
+    .map_err(|source| RunError::Mission {
+        mission: chosen.name.clone(),
+        source,
     })
 }

@@ -305,11 +305,20 @@ pub fn run_scene_observed(
             captures: 0,
             next_capture_s: scene.cameras.keys().map(|_| 0.0).collect(),
         };
-        let report = runner::run_mission(&mut plant, &scene, mission, &model, &RunOptions { seed })
-            .map_err(|source| RunError::Mission {
-                mission: mission.name.clone(),
-                source,
-            })?;
+        let report = runner::run_mission(
+            &mut plant,
+            &scene,
+            mission,
+            &model,
+            &RunOptions {
+                seed,
+                ..RunOptions::default()
+            },
+        )
+        .map_err(|source| RunError::Mission {
+            mission: mission.name.clone(),
+            source,
+        })?;
         let cell = plant.cell;
         tracing::info!(mission = %mission.name, verdict = ?report.verdict, sim_time_s = report.sim_time_s, "mission end");
         steps += cell.steps();
@@ -475,7 +484,16 @@ pub fn plan_on_cell(
         captures: 0,
         next_capture_s: scene.cameras.keys().map(|_| 0.0).collect(),
     };
-    runner::plan_mission(&mut plant, scene, mission, model, &RunOptions { seed })
+    runner::plan_mission(
+        &mut plant,
+        scene,
+        mission,
+        model,
+        &RunOptions {
+            seed,
+            ..RunOptions::default()
+        },
+    )
 }
 
 /// The robot's allowed-collision matrix as a mission's planner derives it on `cell` (freshly

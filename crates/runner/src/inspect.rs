@@ -47,6 +47,8 @@ const PICK_SLACK_S: f64 = 10.0;
 struct Placed {
     name: String,
     cube: Cube,
+    /// The verdict it was put down for.
+    defective: bool,
 }
 
 /// The line as the controller runs it.
@@ -146,10 +148,15 @@ pub(crate) fn run<P: Plant>(
             }
         };
         let pick_t0 = plant.time_s() - line.t0_s;
-        let picked = crate::run_mission(plant, &sub, &sub.missions[0], model, options)?;
+        let options = RunOptions {
+            placed: placed.iter().map(|p| p.name.clone()).collect(),
+            ..options.clone()
+        };
+        let picked = crate::run_mission(plant, &sub, &sub.missions[0], model, &options)?;
         let as_seen = Placed {
             name: piece.name.clone(),
             cube: sub.cubes[&piece.name].clone(),
+            defective,
         };
         seen.insert(piece.name.clone(), (found, defective, table.clone()));
         let stop = line.merge(&mut report, picked, k + 1, pick_t0, as_seen, &mut placed);
@@ -300,7 +307,7 @@ impl Line<'_> {
             sub.cubes.insert(p.name.clone(), p.cube.clone());
         }
         sub.cubes.insert(piece.name.clone(), cube);
-        let place = self.target(&sub, defective);
+        let place = self.target(&sub, defective, placed);
         sub.missions = vec![Mission {
             name: piece.name.clone(),
             tasks: vec![Task {
@@ -318,13 +325,21 @@ impl Line<'_> {
         sub
     }
 
-    /// Where a piece of this verdict goes: a free spot of its table.
-    fn target(&self, sub: &Scene, defective: bool) -> Place {
+    /// Where a piece of this verdict goes: a free spot of its table; a good one on the last
+    /// good one placed, with `good_stack`.
+    fn target(&self, sub: &Scene, defective: bool, placed: &[Placed]) -> Place {
         let table_name = if defective {
             &self.inspect.defective_table
         } else {
             &self.inspect.good_table
         };
+        if self.inspect.good_stack && !defective {
+            if let Some(top) = placed.iter().rev().find(|p| !p.defective) {
+                return Place::OnCube {
+                    on: top.name.clone(),
+                };
+            }
+        }
         let table = &sub.tables[table_name];
         let taken: Vec<[f64; 2]> = sub
             .cubes

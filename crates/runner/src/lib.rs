@@ -89,6 +89,10 @@ fn more(count: usize) -> String {
 pub struct RunOptions {
     /// Seed of the perception noise (default 0).
     pub seed: u64,
+    /// Cubes the controller itself put where the scene has them (a line's pieces already
+    /// sorted): the camera perception believes them there without a look, as the controller
+    /// that put them does.
+    pub placed: Vec<String>,
 }
 
 fn check_cubes<P: Plant>(plant: &P, scene: &Scene) -> Result<(), MissionError> {

@@ -125,6 +125,16 @@ impl Sight {
         })
     }
 
+    /// The cubes `names` are where the scene puts them, put there by the controller.
+    pub fn put(&mut self, names: &[String]) {
+        for name in names {
+            if let Some(pose) = self.prior.get(name) {
+                self.belief.insert(name.clone(), *pose);
+                self.placed.insert(name.clone());
+            }
+        }
+    }
+
     /// Captures and finds the cubes; the held cube is left out. Returns the look, also kept
     /// as [`Sight::last`]. A plant that cannot capture sees nothing.
     pub fn look<P: Plant + ?Sized>(&mut self, plant: &mut P) -> &Look {
@@ -158,7 +168,7 @@ impl Sight {
         &self.last
     }
 
-    /// Pairs the detections with the cubes, nearest first within each class.
+    /// Pairs the detections with the cubes, nearest (in 3D) first within each class.
     fn assign(&self, found: &Detections, cubes: &[String], look: &mut Look) {
         let mut pairs: Vec<(f64, usize, &String)> = Vec::new();
         for (d, detection) in found.found.iter().enumerate() {
@@ -174,7 +184,8 @@ impl Sight {
                     .count();
                 let believed = self.belief.get(name).unwrap_or(&self.prior[name]);
                 let at = detection.world_from_cube.translation.vector;
-                let dist = (at - believed.translation.vector).xy().norm();
+                // In 3D: the cubes of a stack of one colour stand at one x, y.
+                let dist = (at - believed.translation.vector).norm();
                 if class_size == 1 || dist <= MATCH_GATE_M {
                     pairs.push((dist, d, name));
                 }

@@ -29,7 +29,8 @@ pub struct Mission {
 /// seed's inspection line. The controller runs the feeder's belt, stops it when a piece
 /// reaches the pick zone (seen by the camera), judges the piece good or defective from its
 /// colour class and measured edge (the feeder's `color`, `size_m` and `size_tolerance_m`),
-/// and puts it on a free spot of the table for its verdict.
+/// and puts it on a free spot of the table for its verdict (or, with `good_stack`, each good
+/// piece on the one before).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Inspect {
     /// The feeder whose pieces are inspected; required.
@@ -43,6 +44,9 @@ pub struct Inspect {
     pub pick_zone_m: f64,
     /// How often the camera looks while the belt runs, s of simulated time; default 0.25.
     pub look_period_s: f64,
+    /// Whether the good pieces are stacked: the first on a free spot of `good_table`, each
+    /// next on the one before; default false (a free spot each).
+    pub good_stack: bool,
 }
 
 impl Inspect {

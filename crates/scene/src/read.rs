@@ -239,6 +239,7 @@ fn inspect(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Inspect {
         .unwrap_or_default();
     let pick_zone_m = f.or("pick_zone_m", Inspect::DEFAULT_PICK_ZONE_M, out);
     let look_period_s = f.or("look_period_s", Inspect::DEFAULT_LOOK_PERIOD_S, out);
+    let good_stack = f.or("good_stack", false, out);
     f.finish(out);
     Inspect {
         feeder,
@@ -246,6 +247,7 @@ fn inspect(mut f: Fields<'_>, out: &mut Vec<Problem>) -> Inspect {
         defective_table,
         pick_zone_m,
         look_period_s,
+        good_stack,
     }
 }
 

@@ -125,7 +125,7 @@ impl<P: Plant> Exec<'_, P> {
                 needed.push(on.as_str());
             }
             for cube in needed {
-                if moved.contains(&cube) {
+                if moved.contains(&cube) || sight.placed.contains(cube) {
                     continue;
                 }
                 if let Some(why) = sight.last.unseen.get(cube) {

@@ -125,7 +125,10 @@ impl<'a, P: Plant> Exec<'a, P> {
                 yaw_noise_rad: scene.perception.yaw_noise_rad,
                 seed: options.seed,
             }),
-            sight: Sight::new(scene),
+            sight: Sight::new(scene).map(|mut s| {
+                s.put(&options.placed);
+                s
+            }),
             monitor: GripperMonitor::new(GripperMonitorOptions::default()),
             gripper,
             hold: JointSample::at_rest(q),

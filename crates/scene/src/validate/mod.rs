@@ -185,7 +185,15 @@ fn layout(scene: &Scene, broken: &Broken, out: &mut Vec<Problem>) {
             let (a_bottom, a_top) = cube_z(a);
             let (b_bottom, b_top) = cube_z(b);
             let z = a_top.min(b_top) - a_bottom.max(b_bottom);
-            if xy > OVERLAP_EPSILON_M && z > OVERLAP_EPSILON_M {
+            // One resting on the other may sink into it as far as a cube into a table.
+            let stacked = (a_bottom - b_top).abs() <= REST_TOLERANCE_M
+                || (b_bottom - a_top).abs() <= REST_TOLERANCE_M;
+            let limit = if stacked {
+                REST_TOLERANCE_M
+            } else {
+                OVERLAP_EPSILON_M
+            };
+            if xy > OVERLAP_EPSILON_M && z > limit {
                 out.push(Problem::new(
                     keys::join(&keys::join("cubes", name_a), "position_m"),
                     format!(
