@@ -74,6 +74,18 @@ impl Layout {
         self.bodies.iter().position(|b| b.name == name)
     }
 
+    /// The indices in [`Layout::bodies`] of the bodies not in the cell now: a feeder's
+    /// pieces not sent yet (disabled: no contact, no pose of their own).
+    pub fn absent_bodies(&self, cell: &Cell) -> Vec<usize> {
+        let bodies = &cell.world().bodies;
+        self.handles
+            .iter()
+            .enumerate()
+            .filter(|(_, handle)| bodies.get(**handle).is_some_and(|b| !b.is_enabled()))
+            .map(|(i, _)| i)
+            .collect()
+    }
+
     /// The pose of every body now, in [`Layout::bodies`] order; `None` for fixed bodies
     /// (their pose is [`BodyInfo::world_from_body`]) and for bodies `cell` does not have.
     pub fn moving_poses(&self, cell: &Cell) -> Vec<Option<Isometry3<f64>>> {

@@ -160,6 +160,10 @@ pub struct Frame {
     pub pad_friction_n: Vec<f64>,
     /// `world_from_body` of every body in [`Header::bodies`] order, `None` for fixed ones.
     pub poses: Vec<Option<PoseArray>>,
+    /// The bodies (indices into [`Header::bodies`]) not in the cell at this time: a feeder's
+    /// pieces not sent yet. Left out when none are.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub absent: Vec<usize>,
 }
 
 /// Something that happened at an instant.
@@ -475,6 +479,7 @@ impl Recorder {
                 .iter()
                 .map(|p| p.as_ref().map(pose_array))
                 .collect(),
+            absent: layout.absent_bodies(cell),
         });
     }
 }

@@ -252,3 +252,19 @@ fn a_camera_run_records_each_tasks_perception_and_plots_it() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_feeders_pieces_not_sent_yet_are_recorded_absent_and_the_others_never() {
+    // The line's first 2 s: at most its first piece is on the belt; the other five are
+    // disabled bodies, which the replay must not draw at the feeder's spot.
+    let (recording, _) = record("inspection.toml");
+    let header = recording.header.as_ref().expect("a header");
+    let first = recording.frames.first().expect("frames");
+    assert!(first.absent.len() >= 5, "{:?}", first.absent);
+    for &body in &first.absent {
+        let name = &header.bodies[body].name;
+        assert!(name.starts_with("cube infeed_"), "{name} is absent");
+    }
+    let (camera, _) = camera_run();
+    assert!(camera.frames.iter().all(|f| f.absent.is_empty()));
+}

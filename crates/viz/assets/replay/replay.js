@@ -217,8 +217,10 @@
     if (!frame) return;
     drawFloor();
     const poses = bodyPoses(frame);
+    const absent = new Set(frame.absent || []);
     const polys = [];
     for (const s of shapes) {
+      if (absent.has(s.body)) continue; // a piece not sent yet
       const m = compose(poses[s.body], s.local);
       for (const f of s.faces) {
         const c = apply(m, f.c);
@@ -240,7 +242,7 @@
     polys.sort((a, b) => b.depth - a.depth);
     const labels = [];
     for (const s of shapes) {
-      if (!s.label) continue;
+      if (!s.label || absent.has(s.body)) continue;
       const p = project(apply(compose(poses[s.body], s.local), s.label.at));
       if (p) labels.push([s.label.text, p]);
     }
@@ -463,8 +465,9 @@
     const out = {};
     if (!header || !frames[index]) return out;
     const poses = bodyPoses(frames[index]);
+    const absent = new Set(frames[index].absent || []);
     for (const cube of header.cubes) {
-      const p = project(poses[cube.body].t);
+      const p = absent.has(cube.body) ? null : project(poses[cube.body].t);
       out[cube.name] = p ? [p[0] / (window.devicePixelRatio || 1), p[1] / (window.devicePixelRatio || 1)] : null;
     }
     return out;

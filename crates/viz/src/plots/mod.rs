@@ -163,6 +163,7 @@ mod tests {
             pad_forces_n: vec![0.0, 0.0],
             pad_friction_n: vec![0.0, 0.0],
             poses: Vec::new(),
+            absent: Vec::new(),
         }
     }
 
