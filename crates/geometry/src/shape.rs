@@ -159,6 +159,11 @@ impl Shape {
 pub struct Solid {
     shape: Shape,
     compiled: SharedShape,
+    /// The compiled shape's pose in the shape's frame: a cylinder turned from parry's y axis
+    /// to ours (z), a degenerate hull's box at its points' centre; identity otherwise. (Kept
+    /// beside the shape rather than in a one-part compound: a compound's distance query
+    /// walks its tree, which cost a third of a planning search.)
+    local: Option<Pose>,
     sphere_center: Vector3<f64>,
     sphere_radius_m: f64,
 }
@@ -175,40 +180,49 @@ impl Solid {
     pub fn new(shape: &Shape) -> Solid {
         let f = |x: f64| x as f32;
         let v = |p: [f64; 3]| Vector::new(f(p[0]), f(p[1]), f(p[2]));
-        let compiled = match shape {
-            Shape::Cuboid { half_extents_m: h } => SharedShape::cuboid(f(h[0]), f(h[1]), f(h[2])),
+        let (compiled, local) = match shape {
+            Shape::Cuboid { half_extents_m: h } => {
+                (SharedShape::cuboid(f(h[0]), f(h[1]), f(h[2])), None)
+            }
             Shape::Cylinder {
                 radius_m,
                 half_height_m,
             } => {
-                // parry's cylinder axis is y; ours is z: a compound turns it.
+                // parry's cylinder axis is y; ours is z.
                 let y_to_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
-                SharedShape::compound(vec![(
-                    Pose::from_parts(Vector::ZERO, y_to_z),
+                (
                     SharedShape::cylinder(f(*half_height_m), f(*radius_m)),
-                )])
+                    Some(Pose::from_parts(Vector::ZERO, y_to_z)),
+                )
             }
-            Shape::Ball { radius_m } => SharedShape::ball(f(*radius_m)),
+            Shape::Ball { radius_m } => (SharedShape::ball(f(*radius_m)), None),
             Shape::Capsule { a_m, b_m, radius_m } => {
-                SharedShape::capsule(v(*a_m), v(*b_m), f(*radius_m))
+                (SharedShape::capsule(v(*a_m), v(*b_m), f(*radius_m)), None)
             }
             Shape::ConvexHull { points_m } => {
                 let points: Vec<Vector> = points_m.iter().map(|p| v(*p)).collect();
-                SharedShape::convex_hull(&points).unwrap_or_else(|| {
-                    let (lo, hi) = bounds(points_m);
-                    let c = (lo + hi) / 2.0;
-                    let h = (hi - lo) / 2.0;
-                    SharedShape::compound(vec![(
-                        Pose::from_parts(Vector::new(f(c.x), f(c.y), f(c.z)), Rotation::IDENTITY),
-                        SharedShape::cuboid(f(h.x), f(h.y), f(h.z)),
-                    )])
-                })
+                match SharedShape::convex_hull(&points) {
+                    Some(hull) => (hull, None),
+                    None => {
+                        let (lo, hi) = bounds(points_m);
+                        let c = (lo + hi) / 2.0;
+                        let h = (hi - lo) / 2.0;
+                        (
+                            SharedShape::cuboid(f(h.x), f(h.y), f(h.z)),
+                            Some(Pose::from_parts(
+                                Vector::new(f(c.x), f(c.y), f(c.z)),
+                                Rotation::IDENTITY,
+                            )),
+                        )
+                    }
+                }
             }
         };
         let (sphere_center, sphere_radius_m) = shape.bounding_sphere();
         Solid {
             shape: shape.clone(),
             compiled,
+            local,
             sphere_center,
             sphere_radius_m,
         }
@@ -292,10 +306,14 @@ pub fn distance_at_least(
     if boxed >= enough_m {
         return boxed;
     }
+    let placed = |world_from: &Isometry3<f64>, solid: &Solid| match solid.local {
+        Some(local) => pose(world_from) * local,
+        None => pose(world_from),
+    };
     match parry3d::query::distance(
-        &pose(world_from_a),
+        &placed(world_from_a, a),
         a.compiled.as_ref(),
-        &pose(world_from_b),
+        &placed(world_from_b, b),
         b.compiled.as_ref(),
     ) {
         Ok(d) => f64::from(d.distance),
