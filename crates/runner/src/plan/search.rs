@@ -203,7 +203,10 @@ impl<F: FnMut(&Joints, &Joints) -> Result<(), Blocked>> Search<'_, F> {
     fn extend(&mut self, tree: &mut Tree, q: &Joints) -> Extend {
         let near = tree.nearest(q);
         let q_new = steer(&tree.q[near], q);
-        if !self.free(&tree.q[near].clone(), &q_new) {
+        // The step's end alone first (a zero-length edge): most trapped steps end inside
+        // something, and one configuration costs less than the sweep up to it. The outcome
+        // is the sweep's either way (a blocked end blocks the edge).
+        if !self.free(&q_new, &q_new) || !self.free(&tree.q[near].clone(), &q_new) {
             return Extend::Trapped;
         }
         tree.q.push(q_new);
