@@ -282,8 +282,11 @@ pub fn run_mission<P: Plant>(
             .keys()
             .filter_map(|n| Some((n.clone(), exec.plant.cube_pose(n)?)))
             .collect();
+        // (A cube the look found but the rules gave no free spot is left, and logged.)
         for cube in rules::never_found(scene, rules, &mission.tasks, &truth) {
-            let why = exec.unseen_why(&cube).unwrap_or_default();
+            let Some(why) = exec.unseen_why(&cube) else {
+                continue;
+            };
             let detail = format!("cube {cube} of a rule's colour never seen: {why}");
             failures.push(exec.failure(FailureKind::NotSeen, Some(&cube), detail));
         }
