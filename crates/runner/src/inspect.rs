@@ -486,16 +486,13 @@ impl Line<'_> {
     /// The table (not a conveyor) a piece of edge `size` at `pose` rests on or above (on a
     /// stack), if any.
     fn table_under(&self, pose: &Isometry3<f64>, size: f64) -> Option<String> {
-        let p = pose.translation.vector;
         self.scene
             .tables
             .iter()
             .filter(|(name, _)| !self.scene.conveyors.contains_key(*name))
             .find(|(_, t)| {
-                let over = (p.x - t.center_m[0]).abs() < t.size_m[0] / 2.0
-                    && (p.y - t.center_m[1]).abs() < t.size_m[1] / 2.0;
-                let bottom = p.z - size / 2.0 - t.top_z_m;
-                over && bottom > -TABLE_GAP_M && bottom < MAX_STACK_M
+                let bottom = pose.translation.z - size / 2.0 - t.top_z_m;
+                crate::support::over_table(t, pose) && bottom > -TABLE_GAP_M && bottom < MAX_STACK_M
             })
             .map(|(name, _)| name.clone())
     }

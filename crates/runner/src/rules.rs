@@ -19,6 +19,8 @@ use std::collections::BTreeMap;
 use nalgebra::Isometry3;
 use scene::{Mission, Place, Scene, Task};
 
+use crate::support::over_table;
+
 /// The spacing of the free spots, m: the fingers' clearance around 6 cm cubes at any yaw
 /// (`scene::random`'s `seed_cell` spacing).
 pub const SPOT_SPACING_M: f64 = 0.12;
@@ -45,29 +47,23 @@ pub fn more_tasks(
         let Some(table) = scene.tables.get(&rule.table) else {
             continue;
         };
-        let on_table = |p: &Isometry3<f64>| on(table, p);
+        let on_table = |p: &Isometry3<f64>| over_table(table, p);
         let of_rule =
             |name: &str| scene.class_of_cube(name).as_deref() == Some(rule.color.as_str());
-        // The stack's top: the highest cube of the colour on the table (one more than half an
-        // edge above another counts as higher; the first by name among equals).
-        let mut below: Option<(String, f64)> = None;
-        if rule.stack {
-            for (name, pose) in believed {
-                let z = pose.translation.z;
-                let higher = below.as_ref().is_none_or(|(under, top_z)| {
-                    z > top_z + scene.cubes.get(under).map_or(0.05, |c| c.size_m) / 2.0
-                });
-                if of_rule(name) && on_table(pose) && higher {
-                    below = Some((name.clone(), z));
-                }
-            }
-        }
+        let mut below = if rule.stack {
+            let on_stack = believed
+                .iter()
+                .filter(|(name, pose)| of_rule(name) && on_table(pose));
+            stack_top(scene, on_stack)
+        } else {
+            None
+        };
         for (name, pose) in found {
             if !of_rule(name) || moved(name) || on_table(pose) {
                 continue;
             }
-            let place = match (&below, rule.stack) {
-                (Some((under, _)), true) => Place::OnCube { on: under.clone() },
+            let place = match &below {
+                Some(under) => Place::OnCube { on: under.clone() },
                 _ => match free_spot(table, &taken) {
                     Some(at) => {
                         taken.push([table.center_m[0] + at[0], table.center_m[1] + at[1]]);
@@ -82,7 +78,9 @@ pub fn more_tasks(
                     }
                 },
             };
-            below = Some((name.clone(), f64::INFINITY));
+            if rule.stack {
+                below = Some(name.clone());
+            }
             tasks.push(Task {
                 cube: name.clone(),
                 place,
@@ -112,7 +110,10 @@ pub(crate) fn never_found(
         else {
             continue;
         };
-        let on_table = scene.tables.get(&rule.table).is_some_and(|t| on(t, pose));
+        let on_table = scene
+            .tables
+            .get(&rule.table)
+            .is_some_and(|t| over_table(t, pose));
         if !on_table && !done.iter().any(|t| &t.cube == name) {
             out.push(name.clone());
         }
@@ -120,10 +121,23 @@ pub(crate) fn never_found(
     out
 }
 
-/// Whether `pose`'s centre is over `table`'s top.
-fn on(table: &scene::Table, pose: &Isometry3<f64>) -> bool {
-    (pose.translation.x - table.center_m[0]).abs() < table.size_m[0] / 2.0
-        && (pose.translation.y - table.center_m[1]).abs() < table.size_m[1] / 2.0
+/// The highest of `cubes` (one more than half an edge above another counts as higher; the
+/// first by name among equals): a stack's top.
+fn stack_top<'a>(
+    scene: &Scene,
+    cubes: impl Iterator<Item = (&'a String, &'a Isometry3<f64>)>,
+) -> Option<String> {
+    let mut top: Option<(&String, f64)> = None;
+    for (name, pose) in cubes {
+        let z = pose.translation.z;
+        let higher = top.is_none_or(|(under, top_z)| {
+            z > top_z + scene.cubes.get(under).map_or(0.05, |c| c.size_m) / 2.0
+        });
+        if higher {
+            top = Some((name, z));
+        }
+    }
+    top.map(|(name, _)| name.clone())
 }
 
 /// The free spot of `table` nearest its centre, as an offset from it.

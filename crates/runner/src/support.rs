@@ -12,6 +12,12 @@ use control::BodyRef;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use scene::{Place, Scene, Task};
 
+/// Whether `pose`'s centre is over `table`'s top (strictly inside its edges).
+pub(crate) fn over_table(table: &scene::Table, pose: &Isometry3<f64>) -> bool {
+    (pose.translation.x - table.center_m[0]).abs() < table.size_m[0] / 2.0
+        && (pose.translation.y - table.center_m[1]).abs() < table.size_m[1] / 2.0
+}
+
 /// The edge of cube `name`, m (0.05 for a cube the scene does not have).
 pub(crate) fn cube_size(scene: &Scene, name: &str) -> f64 {
     scene.cubes.get(name).map_or(0.05, |c| c.size_m)
