@@ -1,6 +1,7 @@
 //! The planner end to end (issue 22): a pillar no longer lifts every transfer out of reach,
-//! tasks given in an impossible order are reordered, a path the search found is driven in
-//! the physics without touching anything, and every planned task says how it was planned.
+//! a pillar beside a place is cleared by tilting the hand, tasks given in an impossible order
+//! are reordered, a path the search found is driven in the physics without touching anything,
+//! and every planned task says how it was planned.
 
 use std::process::Command;
 
@@ -52,6 +53,18 @@ fn a_pillar_across_the_cell_is_carried_round_at_local_heights() {
             assert!(q["wall_time_s"].as_f64().is_some_and(|t| t >= 0.0), "{q}");
         }
     }
+}
+
+#[test]
+fn a_pillar_beside_the_place_is_cleared_by_tilting_the_hand() {
+    // Straight down above the target, the forearm meets the pillar at every yaw and branch
+    // (scenes/pillar-beside.toml): only a hand tilted about its closing axis places the cube.
+    let (code, report) = report(&["--scene", "scenes/pillar-beside.toml"]);
+    assert_eq!(code, 0, "{}", report["missions"][0]["failures"]);
+    let plans = plans(&report);
+    assert_eq!(plans.len(), 1);
+    let tilt = plans[0]["grasp_tilt_rad"].as_f64().expect("grasp_tilt_rad");
+    assert!(tilt.abs() > 0.1, "the hand was not tilted: {tilt} rad");
 }
 
 #[test]

@@ -145,10 +145,15 @@ pub fn plan_text(planned: &Result<MissionPlan, Failure>) -> String {
             for p in &plan.plans {
                 let _ = writeln!(
                     out,
-                    "  task {} {}: grasp yaw {:.1}°, place yaw {:.1}°, carry at z {:.3} m, target ({:.4}, {:.4}, {:.4}) m, branches {} / {}",
+                    "  task {} {}: grasp yaw {:.1}°{}, place yaw {:.1}°, carry at z {:.3} m, target ({:.4}, {:.4}, {:.4}) m, branches {} / {}",
                     p.task,
                     p.cube,
                     p.grasp_yaw_rad.to_degrees(),
+                    if p.grasp_tilt_rad == 0.0 {
+                        String::new()
+                    } else {
+                        format!(" tilted {:.1}°", p.grasp_tilt_rad.to_degrees())
+                    },
                     p.place_yaw_rad.to_degrees(),
                     p.carry_z_m,
                     p.target_m[0],

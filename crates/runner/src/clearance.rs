@@ -707,6 +707,31 @@ pub(crate) fn tcp_down(position: Vector3<f64>, yaw_rad: f64) -> Isometry3<f64> {
     )
 }
 
+/// [`tcp_down`] turned by `tilt_rad` about the TCP's own y, the axis the fingers close
+/// along: the pads stay on the same two vertical faces, parallel to them, and the hand leans
+/// in the plane of those faces. 0 is [`tcp_down`] exactly.
+pub(crate) fn tcp_tilted(position: Vector3<f64>, yaw_rad: f64, tilt_rad: f64) -> Isometry3<f64> {
+    let mut pose = tcp_down(position, yaw_rad);
+    if tilt_rad != 0.0 {
+        pose.rotation *= UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_rad);
+    }
+    pose
+}
+
+/// A cube's rotation in a hand tilted by `tilt_rad` ([`tcp_tilted`]) as it would be in the
+/// same hand untilted: `tcp_from_cube` turned back about the TCP's y. A level cube then
+/// turns about the TCP's z only, so its yaw in the hand is read as for a hand pointing down.
+pub(crate) fn untilted_in_hand(
+    tcp_from_cube: &UnitQuaternion<f64>,
+    tilt_rad: f64,
+) -> UnitQuaternion<f64> {
+    if tilt_rad == 0.0 {
+        *tcp_from_cube
+    } else {
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_rad) * tcp_from_cube
+    }
+}
+
 #[cfg(test)]
 #[path = "clearance_tests.rs"]
 mod tests;

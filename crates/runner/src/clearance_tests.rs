@@ -252,3 +252,28 @@ fn a_held_cube_swung_into_the_shoulder_is_refused() {
         assert!(!b.part.contains("held cube"), "{b}");
     }
 }
+
+#[test]
+fn a_tilted_hand_keeps_its_closing_axis_level_and_the_cube_its_yaw() {
+    let p = Vector3::new(0.4, 0.1, 0.8);
+    assert_eq!(tcp_tilted(p, 0.7, 0.0), tcp_down(p, 0.7));
+    for tilt in [0.4, -0.7, 1.3] {
+        let tilted = tcp_tilted(p, 0.7, tilt);
+        let down = tcp_down(p, 0.7);
+        // The fingers close along the TCP's y: level, and where the straight hand's is.
+        let y = tilted.rotation * Vector3::y();
+        assert!((y - down.rotation * Vector3::y()).norm() < 1e-12, "{y}");
+        // The hand leans by the tilt from straight down.
+        let z = tilted.rotation * Vector3::z();
+        assert!((z.dot(&-Vector3::z()) - tilt.cos()).abs() < 1e-12);
+        // A level cube at yaw 0.2 in that hand: its yaw in the hand, read untilted, is the
+        // straight hand's.
+        let cube = Isometry3::from_parts(
+            p.into(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.2),
+        );
+        let in_tilted = untilted_in_hand(&(tilted.inverse() * cube).rotation, tilt);
+        let in_down = (down.inverse() * cube).rotation;
+        assert!(in_tilted.angle_to(&in_down) < 1e-12);
+    }
+}

@@ -46,6 +46,7 @@ impl<P: Plant> Exec<'_, P> {
                 target,
                 &support,
                 &yaws,
+                planned.pick.grasp_tilt_rad,
                 task.release_height_m,
                 planned.pick.carry_z_m,
                 Some((planned.place.place_yaw_rad, planned.place.branch)),

@@ -10,7 +10,7 @@ use nalgebra::Isometry3;
 use super::candidates::Candidate;
 use super::route::MoveSpec;
 use super::{Phase, PickPlan, PlanFailure, Planner, no_path, plan_error};
-use crate::clearance::{Carried, World, cube_shape, tcp_down};
+use crate::clearance::{Carried, World, cube_shape, tcp_tilted};
 use crate::failure::FailureKind;
 use crate::support::yaw_of;
 
@@ -25,13 +25,15 @@ const GRASP_DEPTH_STEP_M: f64 = 0.001;
 /// keeps its whole face on the cube).
 const MAX_GRASP_DEPTH_FRACTION: f64 = 0.3;
 
-/// A grasp to try: the IK solution above the cube, the grasp yaw, the grasp pose and the pose
-/// above it.
-type PickCandidate = (Candidate, f64, Isometry3<f64>, Isometry3<f64>);
+/// A grasp to try: the IK solution above the cube, the grasp yaw and tilt, the grasp pose and
+/// the pose above it.
+type PickCandidate = (Candidate, [f64; 2], Isometry3<f64>, Isometry3<f64>);
 
 impl Planner<'_> {
     /// Plans the pick half of a task: the cube `cube` at `world_from_cube` (perceived) resting
-    /// on `support`, from the arm at `q_now`; `carry_z` is the TCP height above the cube.
+    /// on `support`, from the arm at `q_now`; `carry_z` is the TCP height above the cube;
+    /// `tilts` the hand's tilts to try about the axis its fingers close along
+    /// ([`tcp_tilted`]; `[0.0]`: straight down).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn plan_pick(
         &self,
@@ -41,11 +43,12 @@ impl Planner<'_> {
         support: &BodyRef,
         q_now: &Joints,
         carry_z: f64,
+        tilts: &[f64],
     ) -> Result<PickPlan, PlanFailure> {
         let size = self.scene.cubes.get(cube).map_or(0.05, |c| c.size_m);
         let depth = self.grasp_depth_m(cube, size);
         let (candidates, mut last_error) =
-            self.pick_candidates(world_from_cube, q_now, carry_z, depth);
+            self.pick_candidates(world_from_cube, q_now, carry_z, depth, tilts);
         let carried = Carried {
             name: cube.to_string(),
             tcp_from_cube: Isometry3::identity(),
@@ -128,6 +131,7 @@ impl Planner<'_> {
         q_now: &Joints,
         carry_z: f64,
         depth_m: f64,
+        tilts: &[f64],
     ) -> (Vec<PickCandidate>, Option<PlanFailure>) {
         let branch_now = self.branch_of(q_now);
         let cube_yaw = yaw_of(&world_from_cube.rotation);
@@ -135,18 +139,21 @@ impl Planner<'_> {
         let mut last_error: Option<PlanFailure> = None;
         for k in 0..4 {
             let yaw = cube_yaw + f64::from(k) * FRAC_PI_2;
-            let grasp = tcp_down(
-                world_from_cube.translation.vector + nalgebra::Vector3::z() * depth_m,
-                yaw,
-            );
-            let mut above = grasp;
-            above.translation.vector.z = carry_z;
-            let found = self.candidates(&above, q_now, branch_now);
-            if found.is_empty() {
-                last_error.get_or_insert(self.unreachable_above(&above, q_now, "the cube"));
-            }
-            for c in found {
-                candidates.push((c, yaw, grasp, above));
+            for &tilt in tilts {
+                let grasp = tcp_tilted(
+                    world_from_cube.translation.vector + nalgebra::Vector3::z() * depth_m,
+                    yaw,
+                    tilt,
+                );
+                let mut above = grasp;
+                above.translation.vector.z = carry_z;
+                let found = self.candidates(&above, q_now, branch_now);
+                if found.is_empty() {
+                    last_error.get_or_insert(self.unreachable_above(&above, q_now, "the cube"));
+                }
+                for c in found {
+                    candidates.push((c, [yaw, tilt], grasp, above));
+                }
             }
         }
         candidates.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
@@ -159,7 +166,7 @@ impl Planner<'_> {
         pick: &PickTry<'_>,
         candidate: PickCandidate,
     ) -> Result<PickPlan, PlanFailure> {
-        let (candidate, yaw, grasp, above) = candidate;
+        let (candidate, [yaw, tilt], grasp, above) = candidate;
         let PickTry {
             world,
             cube,
@@ -227,6 +234,7 @@ impl Planner<'_> {
             lift,
             lift_clear,
             grasp_yaw_rad: yaw,
+            grasp_tilt_rad: tilt,
             branch: candidate.branch,
             carry_z_m: carry_z,
             tcp_from_cube,

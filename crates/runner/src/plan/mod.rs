@@ -1,9 +1,11 @@
 //! Task planning: where to grasp and place a cube, which IK solution to move through, and a
 //! collision-checked path for every motion of the task, computed before the task moves.
 //!
-//! A task is a top-down pick and place: approach above the cube at the carry height (a joint
-//! move), descend (a straight line), close, lift (a line), carry above the target (a joint
-//! move), place (a line), release, retreat (a line). The planner chooses:
+//! A task is a pick and place from above: approach above the cube at the carry height (a
+//! joint move), descend (a straight line), close, lift (a line), carry above the target (a
+//! joint move), place (a line), release, retreat (a line). The hand points straight down,
+//! or, when no plan with it is clear, leans about the axis its fingers close along
+//! ([`GRASP_TILTS_RAD`]). The planner chooses:
 //! - the grasp yaw among the cube's four face pairs, and the place yaw (aligned with the cube
 //!   beneath for a stack; turned with the arm's swing on a table, so the wrist does not have
 //!   to turn the cube back);
@@ -85,6 +87,15 @@ pub(crate) struct Planner<'a> {
     /// only). [`Planner::plan_task`] sets it per pass; a re-plan sets it for itself.
     pub searches_left: Cell<usize>,
 }
+
+/// The hand's tilts tried, in turn, when no task plan has the hand straight down, rad: each
+/// set both ways about the axis the fingers close along (with the grasp's four yaws, every
+/// way the hand can lean, and both wrist turns of each). A tilted hand moves the wrist off
+/// the vertical above the cube by about the hand's length times the tilt's sine (0.27 m x
+/// 0.39 = 0.10 m at 0.4 rad), out of the way of a pillar beside the cube or the target
+/// that the forearm would meet; the pads stay parallel to the faces they grip.
+pub const GRASP_TILTS_RAD: [[f64; 2]; 4] =
+    [[0.4, -0.4], [0.7, -0.7], [1.0, -1.0], [1.3, -1.3]];
 
 /// Searches allowed per carry height in the search pass: a task's two joint moves for the
 /// first few candidates (each search is bounded by `motion.plan_max_samples`).
@@ -171,11 +182,10 @@ impl Planner<'_> {
     /// Plans a whole task from the arm at `q_now`, the cubes where `seen` says.
     ///
     /// First the cube's and the target's own poses must be reachable (else `ik_unreachable`:
-    /// nothing else is named so). Then two passes over the carry heights
-    /// ([`Self::carry_heights`]): the templates only at every height, then the search allowed
-    /// ([`SEARCHES_PER_HEIGHT`] per height) at the heights marked for it. The first plan found
-    /// is the plan; otherwise the failure at the search pass's last (lowest) height, or the first
-    /// pass's first.
+    /// nothing else is named so). Then the hand straight down, and only when that finds
+    /// nothing, tilted ([`GRASP_TILTS_RAD`]); each over the carry heights
+    /// ([`Self::plan_heights`]). The first plan found is the plan; otherwise the failure of the
+    /// hand straight down, which says best what is in the way of the usual grasp.
     pub fn plan_task(
         &self,
         task: &Task,
@@ -210,19 +220,47 @@ impl Planner<'_> {
         let heights =
             self.carry_heights(&world, cube, &world_from_cube.translation.vector, &target);
         let mut first = None;
+        for tilts in std::iter::once(&[0.0][..]).chain(GRASP_TILTS_RAD.iter().map(|t| &t[..])) {
+            match self.plan_heights(&ctx, &heights, tilts) {
+                Ok((pick, place)) => {
+                    return Ok(Planned {
+                        pick,
+                        place,
+                        wall_time_s: started.elapsed().as_secs_f64(),
+                    });
+                }
+                Err(e) => {
+                    first.get_or_insert(e);
+                }
+            }
+        }
+        Err(first.unwrap_or(PlanFailure {
+            kind: FailureKind::NoPath,
+            detail: "no carry height to try".into(),
+        }))
+    }
+
+    /// A task over the carry heights ([`Self::carry_heights`]) with the hand at `tilts`: two
+    /// passes, the templates only at every height, then the search allowed
+    /// ([`SEARCHES_PER_HEIGHT`] per height) at the heights marked for it. The first plan
+    /// found; otherwise the failure at the search pass's last (lowest) height, or the first
+    /// pass's first.
+    fn plan_heights(
+        &self,
+        ctx: &TaskTry<'_>,
+        heights: &[heights::Height],
+        tilts: &[f64],
+    ) -> Result<(PickPlan, PlacePlan), PlanFailure> {
+        let mut first = None;
         let mut searched = None;
         for search in [false, true] {
             for h in heights.iter().filter(|h| !search || h.search) {
                 self.searches_left
                     .set(if search { SEARCHES_PER_HEIGHT } else { 0 });
-                match self.plan_at(&ctx, h.z) {
-                    Ok((pick, place)) => {
+                match self.plan_at(ctx, h.z, tilts) {
+                    Ok(plan) => {
                         self.searches_left.set(0);
-                        return Ok(Planned {
-                            pick,
-                            place,
-                            wall_time_s: started.elapsed().as_secs_f64(),
-                        });
+                        return Ok(plan);
                     }
                     // The last height of the search pass is the lowest, with the most
                     // room: its failure says best what is in the way.
@@ -240,11 +278,12 @@ impl Planner<'_> {
         }))
     }
 
-    /// The pick and the place of a task at one carry height.
+    /// The pick and the place of a task at one carry height, the hand at one of `tilts`.
     fn plan_at(
         &self,
         ctx: &TaskTry<'_>,
         carry_z: f64,
+        tilts: &[f64],
     ) -> Result<(PickPlan, PlacePlan), PlanFailure> {
         let cube = ctx.task.cube.as_str();
         let pick = self.plan_pick(
@@ -254,6 +293,7 @@ impl Planner<'_> {
             &ctx.support,
             ctx.q_now,
             carry_z,
+            tilts,
         )?;
         let yaws = self.place_yaws(&pick, &ctx.world_from_cube, ctx.target, ctx.support_yaw);
         let place = self.plan_place(
@@ -264,6 +304,7 @@ impl Planner<'_> {
             ctx.target,
             &ctx.target_support,
             &yaws,
+            pick.grasp_tilt_rad,
             ctx.task.release_height_m,
             carry_z,
             None,

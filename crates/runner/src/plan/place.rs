@@ -14,7 +14,7 @@ use super::route::MoveSpec;
 use super::{
     PLACE_GAP_M, Phase, PickPlan, PlacePlan, PlanFailure, Planner, no_path, plan_error, wrap,
 };
-use crate::clearance::{Carried, World, cube_shape, tcp_down};
+use crate::clearance::{Carried, World, cube_shape, tcp_tilted, untilted_in_hand};
 use crate::failure::FailureKind;
 use crate::support::yaw_of;
 
@@ -38,7 +38,8 @@ struct PlaceTry<'a> {
 
 impl Planner<'_> {
     /// Plans the place half: the cube held at `tcp_from_cube` from the arm at `q_lift_end`
-    /// to `target` on `support`, trying the TCP yaws `yaws`, releasing `release_height_m`
+    /// to `target` on `support`, trying the TCP yaws `yaws` with the hand tilted as it
+    /// gripped (`tilt_rad`, [`tcp_tilted`]: the cube level), releasing `release_height_m`
     /// above the rest pose, carrying at `carry_z`. `prefer` puts a yaw and branch first (a
     /// re-plan keeps to the plan).
     #[allow(clippy::too_many_arguments)]
@@ -51,6 +52,7 @@ impl Planner<'_> {
         target: Vector3<f64>,
         support: &BodyRef,
         yaws: &[f64],
+        tilt_rad: f64,
         release_height_m: f64,
         carry_z: f64,
         prefer: Option<(f64, Option<Branch>)>,
@@ -62,8 +64,14 @@ impl Planner<'_> {
             solid: Solid::new(&cube_shape(size)),
         };
         let release = target + Vector3::new(0.0, 0.0, PLACE_GAP_M + release_height_m);
-        let (candidates, mut last_error) =
-            self.place_candidates(tcp_from_cube, q_lift_end, release, yaws, carry_z, prefer);
+        let (candidates, mut last_error) = self.place_candidates(
+            tcp_from_cube,
+            q_lift_end,
+            release,
+            (yaws, tilt_rad),
+            carry_z,
+            prefer,
+        );
         let place = PlaceTry {
             world,
             cube,
@@ -95,7 +103,7 @@ impl Planner<'_> {
         tcp_from_cube: &Isometry3<f64>,
         q_lift_end: &Joints,
         release: Vector3<f64>,
-        yaws: &[f64],
+        (yaws, tilt_rad): (&[f64], f64),
         carry_z: f64,
         prefer: Option<(f64, Option<Branch>)>,
     ) -> (Vec<PlaceCandidate>, Option<PlanFailure>) {
@@ -103,8 +111,9 @@ impl Planner<'_> {
         let mut candidates = Vec::new();
         let mut last_error: Option<PlanFailure> = None;
         for &yaw in yaws {
-            // The TCP pose that puts the cube's centre at `release`, TCP down at `yaw`.
-            let rotation = tcp_down(Vector3::zeros(), yaw).rotation;
+            // The TCP pose that puts the cube's centre at `release`, TCP down at `yaw` (and
+            // tilted as it gripped).
+            let rotation = tcp_tilted(Vector3::zeros(), yaw, tilt_rad).rotation;
             let position = release - rotation * tcp_from_cube.translation.vector;
             let place = Isometry3::from_parts(position.into(), rotation);
             let mut above = place;
@@ -213,7 +222,10 @@ impl Planner<'_> {
         target: Vector3<f64>,
         support_yaw: Option<f64>,
     ) -> Vec<f64> {
-        let in_hand = yaw_of(&pick.tcp_from_cube.rotation);
+        let in_hand = yaw_of(&untilted_in_hand(
+            &pick.tcp_from_cube.rotation,
+            pick.grasp_tilt_rad,
+        ));
         let base = self.world_from_base.translation.vector;
         let azimuth = |p: Vector3<f64>| (p.y - base.y).atan2(p.x - base.x);
         let first = match support_yaw {

@@ -101,6 +101,10 @@ pub struct TaskPlan {
     pub cube: String,
     /// TCP yaw of the grasp about world z, rad.
     pub grasp_yaw_rad: f64,
+    /// The hand's tilt from straight down, about the axis its fingers close along, at the
+    /// grasp and so at the release (the cube stays level), rad: 0 unless no straight-down
+    /// grasp could be planned (see docs/planning.md).
+    pub grasp_tilt_rad: f64,
     /// TCP yaw at the release, rad.
     pub place_yaw_rad: f64,
     /// TCP height while carrying, m.
@@ -129,6 +133,8 @@ pub(crate) struct PickPlan {
     pub lift: CartesianMove,
     pub lift_clear: Option<Clear>,
     pub grasp_yaw_rad: f64,
+    /// The hand's tilt about the axis its fingers close along, rad (0: straight down).
+    pub grasp_tilt_rad: f64,
     pub branch: Option<Branch>,
     pub carry_z_m: f64,
     /// The cube in the TCP frame as planned (from perception, at the grasp pose).
@@ -181,6 +187,7 @@ impl Planned {
             task,
             cube: cube.to_string(),
             grasp_yaw_rad: p.grasp_yaw_rad,
+            grasp_tilt_rad: p.grasp_tilt_rad,
             place_yaw_rad: l.place_yaw_rad,
             carry_z_m: p.carry_z_m,
             target_m: l.target.into(),
