@@ -25,8 +25,9 @@
 //! - `random`: at least 99.5 % of the random scenes pass (`scene::random`'s default
 //!   distribution, seeds from [`FIRST_SEED`], 10,000: none of the seeds the physics defaults
 //!   and the anchor thresholds were tuned on, [`TUNED_SEEDS`]);
-//! - `planning`: at least 99.5 % of the random scenes' missions are planned (none refused
-//!   before moving) and none touches anything; the planning queries' times are printed;
+//! - `planning`: at least 99.5 % of the `wide` preset's missions (the same seeds; planned
+//!   only, no physics) are planned (none refused before moving), and no random run touches
+//!   anything; the wide plans' query times are printed;
 //! - `perception`: over the random scenes' starts, a camera 1 m above the tables (320 x 240
 //!   px) finds the cubes from its pixels with a median error of at most 1 mm and 1 deg, and
 //!   sees at least 95 % of them;
@@ -112,7 +113,10 @@ fn run_checks(options: &Options) -> Result<Outcome, QualityError> {
     // Random scenes: pass rate, and in-hand motion at a margin.
     let reports = random::measure(options, &default);
     checks.push(random::judge(&reports, &options.seeds()));
-    checks.push(planning::judge(&reports));
+    checks.push(planning::judge(
+        &reports,
+        &planning::measure_wide(options, &default),
+    ));
     let labelled = std::iter::once(("default".to_string(), &first)).chain(
         reports
             .iter()

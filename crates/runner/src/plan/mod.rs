@@ -94,8 +94,7 @@ pub(crate) struct Planner<'a> {
 /// the vertical above the cube by about the hand's length times the tilt's sine (0.27 m x
 /// 0.39 = 0.10 m at 0.4 rad), out of the way of a pillar beside the cube or the target
 /// that the forearm would meet; the pads stay parallel to the faces they grip.
-pub const GRASP_TILTS_RAD: [[f64; 2]; 4] =
-    [[0.4, -0.4], [0.7, -0.7], [1.0, -1.0], [1.3, -1.3]];
+pub const GRASP_TILTS_RAD: [[f64; 2]; 4] = [[0.4, -0.4], [0.7, -0.7], [1.0, -1.0], [1.3, -1.3]];
 
 /// Searches allowed per carry height in the search pass: a task's two joint moves for the
 /// first few candidates (each search is bounded by `motion.plan_max_samples`).
