@@ -264,14 +264,29 @@ impl<F: FnMut(&Joints, &Joints) -> Result<(), Blocked>> Search<'_, F> {
 
     /// Shortens `path` by joining random pairs of its waypoints that see each other, then
     /// greedily from the start.
+    ///
+    /// The check is deterministic, so a pair found blocked once is not checked again: once
+    /// the path is three waypoints long every random draw is the same pair, and the greedy
+    /// pass meets the random pass's failures again.
     fn shortcut(&mut self, path: &mut Vec<Joints>, rng: &mut SplitMix64) {
+        let mut blocked: Vec<(Joints, Joints)> = Vec::new();
+        let mut free = |search: &mut Self, a: Joints, b: Joints| {
+            if blocked.contains(&(a, b)) {
+                return false;
+            }
+            let clear = search.free(&a, &b);
+            if !clear {
+                blocked.push((a, b));
+            }
+            clear
+        };
         for _ in 0..SHORTCUTS {
             if path.len() < 3 {
                 return;
             }
             let i = rng.below(path.len() - 2);
             let j = i + 2 + rng.below(path.len() - i - 2);
-            if self.free(&path[i].clone(), &path[j].clone()) {
+            if free(self, path[i], path[j]) {
                 path.drain(i + 1..j);
             }
         }
@@ -279,7 +294,7 @@ impl<F: FnMut(&Joints, &Joints) -> Result<(), Blocked>> Search<'_, F> {
         let mut i = 0;
         while i + 1 < path.len() {
             let mut j = path.len() - 1;
-            while j > i + 1 && !self.free(&path[i].clone(), &path[j].clone()) {
+            while j > i + 1 && !free(self, path[i], path[j]) {
                 j -= 1;
             }
             out.push(path[j]);
