@@ -482,13 +482,15 @@ impl Checker<'_> {
             let limit = (along[k + 1..].partition_point(|&a| a - along[k] <= MAX_ADVANCE_M) + k)
                 .max(k + 1)
                 .min(knots.len() - 1);
-            let to_limit = |p: &Pair<'_>| p.closing_m(&rho, &travel[k], &travel[limit]);
+            let to_limit = Closing::between(&rho, &travel[k], &travel[limit]);
             let world_from_frames = self.world_from_frames(&knots[k]);
             let Some(Scan {
                 nearest,
                 least,
                 slack,
-            }) = self.scan(&mut pairs, &world_from_frames, clearance_m, to_limit)
+            }) = self.scan(&mut pairs, &world_from_frames, clearance_m, |p| {
+                to_limit.of(p)
+            })
             else {
                 return Ok(best);
             };
@@ -543,8 +545,9 @@ impl Checker<'_> {
                     hi = mid - 1;
                 }
             }
+            let step = Closing::between(&rho, &travel[k], &travel[next]);
             for pair in &mut pairs {
-                pair.bound_m -= pair.closing_m(&rho, &travel[k], &travel[next]);
+                pair.bound_m -= step.of(pair);
             }
             k = next;
         }
@@ -654,13 +657,32 @@ impl Pair<'_> {
     fn slack_m(&self, clearance_m: f64) -> f64 {
         self.bound_m - self.clearance_m(clearance_m)
     }
+}
 
-    /// How much the pair's gap can close between two knots whose joints have travelled
-    /// `from` and `to` (cumulative |dq| per joint), given the displacement bounds `rho`.
-    fn closing_m(&self, rho: &[f64; 6], from: &[f64; 6], to: &[f64; 6]) -> f64 {
-        (self.joints.0..self.joints.1)
-            .map(|j| rho[j] * (to[j] - from[j]))
-            .sum()
+/// How much a pair's gap can close between two knots, for every range of joints `lo..hi`
+/// that can move a pair (computed once per step rather than once per pair: a check has a few
+/// hundred pairs and only 21 ranges).
+struct Closing([[f64; 7]; 7]);
+
+impl Closing {
+    /// Between two knots whose joints have travelled `from` and `to` (cumulative |dq| per
+    /// joint), given the displacement bounds `rho`: `sum(rho[j] (to[j] - from[j]))` over
+    /// `lo..hi`, summed in joint order.
+    fn between(rho: &[f64; 6], from: &[f64; 6], to: &[f64; 6]) -> Closing {
+        let mut table = [[0.0; 7]; 7];
+        for (lo, row) in table.iter_mut().enumerate().take(6) {
+            let mut sum = -0.0;
+            for hi in lo + 1..=6 {
+                sum += rho[hi - 1] * (to[hi - 1] - from[hi - 1]);
+                row[hi] = sum;
+            }
+        }
+        Closing(table)
+    }
+
+    /// How much `pair`'s gap can close, m.
+    fn of(&self, pair: &Pair<'_>) -> f64 {
+        self.0[pair.joints.0][pair.joints.1]
     }
 }
 
