@@ -365,17 +365,21 @@ impl Checker<'_> {
         pairs: &mut [Pair<'_>],
         world_from_frames: &[Isometry3<f64>; 7],
         clearance_m: f64,
+        refresh: bool,
         closing_m: impl Fn(&Pair<'_>) -> f64,
     ) -> Option<Scan> {
         let mut scan = Scan {
             nearest: 0,
             least: 0,
+            least_fresh: !refresh,
             slack: [[f64::INFINITY; 7]; 6],
         };
         let mut nearest_slack = f64::INFINITY;
         let mut least = f64::INFINITY;
         for (i, pair) in pairs.iter_mut().enumerate() {
-            if pair.bound_m - closing_m(pair) < pair.clearance_m(clearance_m) {
+            let measured =
+                refresh && pair.bound_m - closing_m(pair) < pair.clearance_m(clearance_m);
+            if measured {
                 pair.bound_m = self.measure(pair, world_from_frames);
             }
             let slack = pair.slack_m(clearance_m);
@@ -386,6 +390,7 @@ impl Checker<'_> {
             if pair.bound_m < least || i == 0 {
                 least = pair.bound_m;
                 scan.least = i;
+                scan.least_fresh = !refresh || measured;
             }
             let (lo, hi) = pair.joints;
             if lo < hi {
@@ -453,13 +458,36 @@ impl Checker<'_> {
         allowed: &Allowed,
         clearance_m: f64,
     ) -> Result<Clear, Blocked> {
+        let mut pairs = self.pairs(robot, carried, allowed);
+        self.sweep(path, robot, carried, &mut pairs, clearance_m, None)
+    }
+
+    /// [`Self::check`] with the pairs (their bounds unset) given, and, with `starts`, what
+    /// earlier checks found at their first configuration: a path from one of those starts
+    /// takes that knot's frames and measurements from there (the same numbers), and a path
+    /// from another start leaves its own.
+    fn sweep(
+        &self,
+        path: &[Joints],
+        robot: &RobotGeometry,
+        carried: Option<&Carried>,
+        pairs: &mut [Pair<'_>],
+        clearance_m: f64,
+        starts: Option<&mut Starts>,
+    ) -> Result<Clear, Blocked> {
         let Some(first) = path.first() else {
             return Ok(Clear {
                 min_distance_m: FAR_M,
                 closest: String::new(),
             });
         };
-        let rho = self.rho(robot, carried, first);
+        // Every pair is measured at the first knot when there is a clearance to keep (its
+        // bound is 0 there): only then is the first knot's scan a function of the start.
+        let mut starts = starts.filter(|_| clearance_m > 0.0);
+        let known = starts.as_ref().and_then(|s| s.get(first)).cloned();
+        let rho = known
+            .as_ref()
+            .map_or_else(|| self.rho(robot, carried, first), |f| f.rho);
         let Knots {
             q: knots,
             along,
@@ -471,9 +499,8 @@ impl Checker<'_> {
             closest: String::new(),
         };
         // Each pair's lower bound is carried along the path: a step lowers it by at most the
-        // displacement its own joints can cause (`Pair::closing_m`), so only the pairs that
-        // may have come within `REFRESH_M` are measured again.
-        let mut pairs = self.pairs(robot, carried, allowed);
+        // displacement its own joints can cause (`Closing`), so only the pairs that may have
+        // come within `REFRESH_M` are measured again.
         let mut k = 0;
         // The last knot every pair was verified clear at (none yet).
         let mut clear_along = None;
@@ -483,22 +510,41 @@ impl Checker<'_> {
                 .max(k + 1)
                 .min(knots.len() - 1);
             let to_limit = Closing::between(&rho, &travel[k], &travel[limit]);
-            let world_from_frames = self.world_from_frames(&knots[k]);
+            let (world_from_frames, refresh) = match (&known, k) {
+                (Some(start), 0) => {
+                    for (pair, bound) in pairs.iter_mut().zip(&start.bounds) {
+                        pair.bound_m = *bound;
+                    }
+                    (start.world_from_frames, false)
+                }
+                _ => (self.world_from_frames(&knots[k]), true),
+            };
             let Some(Scan {
                 nearest,
                 least,
+                least_fresh,
                 slack,
-            }) = self.scan(&mut pairs, &world_from_frames, clearance_m, |p| {
+            }) = self.scan(pairs, &world_from_frames, clearance_m, refresh, |p| {
                 to_limit.of(p)
             })
             else {
                 return Ok(best);
             };
+            if k == 0 && known.is_none() {
+                if let Some(s) = starts.as_deref_mut() {
+                    s.insert(first, rho, world_from_frames, pairs);
+                }
+            }
             let d = pairs[nearest].bound_m;
             // The least distance met so far, exact (a pair's lower bound measured when it is
-            // the least; then it is the least exactly or another pair is, below its bound).
+            // the least, unless it was just measured; then it is the least exactly or another
+            // pair is, below its bound).
             if pairs[least].bound_m < best.min_distance_m {
-                let exact = self.measure(&pairs[least], &world_from_frames);
+                let exact = if least_fresh {
+                    pairs[least].bound_m
+                } else {
+                    self.measure(&pairs[least], &world_from_frames)
+                };
                 pairs[least].bound_m = exact;
                 if exact < best.min_distance_m {
                     let (part, body) = self.describe(&pairs[least]);
@@ -522,36 +568,46 @@ impl Checker<'_> {
             if k + 1 == knots.len() {
                 return Ok(best);
             }
-            // A step is safe when every range of joints closes the pairs it moves by no more
-            // than their least slack.
-            let fits = |n: usize| {
-                (0..6).all(|lo| {
-                    let mut closing = 0.0;
-                    (lo + 1..=6).all(|hi| {
-                        closing += rho[hi - 1] * (travel[n][hi - 1] - travel[k][hi - 1]);
-                        closing <= slack[lo][hi]
-                    })
-                })
-            };
-            // The farthest knot up to `limit` every pair's slack reaches (at least the next
-            // one: knots are at most KNOT_SPACING_M of bound apart, so that much is the
-            // check's resolution).
-            let (mut next, mut hi) = (k + 1, limit);
-            while next < hi {
-                let mid = (next + hi).div_ceil(2);
-                if fits(mid) {
-                    next = mid;
-                } else {
-                    hi = mid - 1;
-                }
-            }
+            let next = farthest_fit(&rho, &travel, k, limit, &slack);
             let step = Closing::between(&rho, &travel[k], &travel[next]);
-            for pair in &mut pairs {
+            for pair in pairs.iter_mut() {
                 pair.bound_m -= step.of(pair);
             }
             k = next;
         }
     }
+}
+
+/// The farthest knot after `k`, up to `limit`, that every pair's slack reaches: a step is
+/// safe when every range of joints `lo..hi` closes the pairs it moves by no more than their
+/// least slack `slack[lo][hi]`. At least the next knot: knots are at most
+/// [`KNOT_SPACING_M`] of bound apart, so that much is the check's resolution.
+fn farthest_fit(
+    rho: &[f64; 6],
+    travel: &[[f64; 6]],
+    k: usize,
+    limit: usize,
+    slack: &[[f64; 7]; 6],
+) -> usize {
+    let fits = |n: usize| {
+        (0..6).all(|lo| {
+            let mut closing = 0.0;
+            (lo + 1..=6).all(|hi| {
+                closing += rho[hi - 1] * (travel[n][hi - 1] - travel[k][hi - 1]);
+                closing <= slack[lo][hi]
+            })
+        })
+    };
+    let (mut next, mut hi) = (k + 1, limit);
+    while next < hi {
+        let mid = (next + hi).div_ceil(2);
+        if fits(mid) {
+            next = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    next
 }
 
 /// A path cut into dense knots, at most [`KNOT_SPACING_M`] of displacement bound apart.
@@ -611,6 +667,9 @@ struct Scan {
     nearest: usize,
     /// The pair with the least bound.
     least: usize,
+    /// Whether that pair's bound was measured at this knot (is its exact distance, or a
+    /// bound of at least `2 REFRESH_M`, as [`Checker::measure`] would say again).
+    least_fresh: bool,
     /// `slack[lo][hi]`: the least slack of the pairs whose joints are `lo..hi`.
     slack: [[f64; 7]; 6],
 }
@@ -631,6 +690,7 @@ enum Other<'r> {
 }
 
 /// A pair a path check measures, with a lower bound of its distance at the current knot.
+#[derive(Clone, Copy)]
 struct Pair<'r> {
     mover: Mover<'r>,
     other: Other<'r>,
@@ -753,6 +813,10 @@ pub(crate) fn untilted_in_hand(
         UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt_rad) * tcp_from_cube
     }
 }
+
+#[path = "clearance_edges.rs"]
+mod edges;
+use edges::Starts;
 
 #[cfg(test)]
 #[path = "clearance_tests.rs"]

@@ -95,16 +95,16 @@ impl Planner<'_> {
     ) -> Result<Route, PlanFailure> {
         let allowed = self.allowed_shoulder();
         let clearance = self.scene.motion.clearance_m;
+        // One checker for every edge: the pairs listed once, and what each edge found at its
+        // start kept for the edges from there.
+        let mut edges = spec.robot.map(|robot| {
+            self.checker(spec.world)
+                .edges(robot, spec.carried, &allowed, clearance)
+        });
         let edge = |p: &Joints, q: &Joints| -> Result<(), Blocked> {
-            self.check(
-                spec.world,
-                &[*p, *q],
-                spec.robot,
-                spec.carried,
-                &allowed,
-                clearance,
-            )
-            .map(|_| ())
+            edges
+                .as_mut()
+                .map_or(Ok(()), |e| e.check(&[*p, *q]).map(|_| ()))
         };
         let limits = &self.model.limits;
         let space = Space::around(a, b, &limits.lower_rad, &limits.upper_rad);
