@@ -4,6 +4,7 @@
 //! configurations it has checked, and shortcuts between them).
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use control::Joints;
 use nalgebra::Isometry3;
@@ -12,10 +13,9 @@ use super::{Allowed, Blocked, Carried, Checker, Clear, Pair, RobotGeometry};
 
 /// What a check found at the first configuration of its path, by the configuration's bits.
 #[derive(Default)]
-pub(super) struct Starts(HashMap<[u64; 6], Start>);
+pub(super) struct Starts(HashMap<[u64; 6], Rc<Start>>);
 
 /// One first configuration: its displacement bounds, frames and every pair's measurement.
-#[derive(Clone)]
 pub(super) struct Start {
     pub rho: [f64; 6],
     pub world_from_frames: [Isometry3<f64>; 7],
@@ -27,7 +27,7 @@ fn bits(q: &Joints) -> [u64; 6] {
 }
 
 impl Starts {
-    pub fn get(&self, q: &Joints) -> Option<&Start> {
+    pub fn get(&self, q: &Joints) -> Option<&Rc<Start>> {
         self.0.get(&bits(q))
     }
 
@@ -41,11 +41,11 @@ impl Starts {
         let bounds = pairs.iter().map(|p| p.bound_m).collect();
         self.0.insert(
             bits(q),
-            Start {
+            Rc::new(Start {
                 rho,
                 world_from_frames,
                 bounds,
-            },
+            }),
         );
     }
 }

@@ -101,10 +101,11 @@ impl Planner<'_> {
             self.checker(spec.world)
                 .edges(robot, spec.carried, &allowed, clearance)
         });
+        // A zero-length edge (an extension's end alone) is its one configuration: the same
+        // outcome as the edge, without measuring it a second time.
         let edge = |p: &Joints, q: &Joints| -> Result<(), Blocked> {
-            edges
-                .as_mut()
-                .map_or(Ok(()), |e| e.check(&[*p, *q]).map(|_| ()))
+            let path: &[Joints] = if p == q { &[*p] } else { &[*p, *q] };
+            edges.as_mut().map_or(Ok(()), |e| e.check(path).map(|_| ()))
         };
         let limits = &self.model.limits;
         let space = Space::around(a, b, &limits.lower_rad, &limits.upper_rad);
