@@ -15,13 +15,26 @@ pub fn dh_step(theta_rad: f64, d_m: f64, a_m: f64, alpha_rad: f64) -> Isometry3<
     Isometry3::from_parts(Translation3::new(a_m * c, a_m * s, d_m), rotation)
 }
 
+/// The twists' rotations `Rx(alpha_i)`, the same for every configuration (and every UR arm).
+static TWISTS: std::sync::LazyLock<[UnitQuaternion<f64>; 6]> = std::sync::LazyLock::new(|| {
+    ALPHA_RAD.map(|alpha| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha))
+});
+
 /// `base_from_frame_i` for i = 0 (identity) ..= 6 (tool0), by composing the DH steps.
+///
+/// Each step is [`dh_step`] with its twist's rotation computed once (the same numbers: a
+/// planner's swept check takes these frames at every knot it visits, and a third of their
+/// sines and cosines were the constant twists').
 pub(crate) fn base_from_dh_frames(dh: &DhParams, q: &Joints) -> [Isometry3<f64>; 7] {
     let d = dh.d_m();
     let a = dh.a_m();
+    let twists = &*TWISTS;
     let mut frames = [Isometry3::identity(); 7];
     for i in 0..6 {
-        frames[i + 1] = frames[i] * dh_step(q[i], d[i], a[i], ALPHA_RAD[i]);
+        let (s, c) = q[i].sin_cos();
+        let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), q[i]) * twists[i];
+        let step = Isometry3::from_parts(Translation3::new(a[i] * c, a[i] * s, d[i]), rotation);
+        frames[i + 1] = frames[i] * step;
     }
     frames
 }
@@ -75,6 +88,19 @@ pub(crate) fn base_from_tool0(dh: &DhParams, q: &Joints) -> Isometry3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_frames_are_the_dh_steps_composed() {
+        let dh = DhParams::ur5();
+        let q = [0.1, -0.7, 1.3, -2.0, 0.4, 2.9];
+        let frames = base_from_dh_frames(&dh, &q);
+        let (d, a) = (dh.d_m(), dh.a_m());
+        let mut chain = Isometry3::identity();
+        for i in 0..6 {
+            chain *= dh_step(q[i], d[i], a[i], ALPHA_RAD[i]);
+            assert_eq!(frames[i + 1], chain, "frame {}", i + 1);
+        }
+    }
 
     #[test]
     fn closed_form_matches_chain_product() {
