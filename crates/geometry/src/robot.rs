@@ -1,6 +1,6 @@
 //! The robot's collision shapes, each riding on one kinematic frame.
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::shape::Solid;
 
@@ -85,5 +85,55 @@ impl RobotShapes {
             *slot = worst;
         }
         rho
+    }
+
+    /// Upper bounds `by_frame[f][j]` (j < f) of how far joint `j + 1` moves any point riding
+    /// on frame `f` per radian, relative to frame `j` and every frame before it, from the
+    /// seven frames of one configuration; `held` is a sphere (centre in tool0, radius) that
+    /// rides on frame 6 too (a held cube). Each is at most [`Self::reach_bounds_m`]'s
+    /// `rho[j]`, which bounds every frame after joint `j + 1` at once.
+    ///
+    /// Two distances no joint changes make them: a point of frame `f` keeps its distance from
+    /// frame `f - 1`'s origin and from joint `f`'s axis (frame `f` turns about that axis,
+    /// which passes through that origin), and consecutive origins keep theirs. So joint `f`
+    /// moves it at most its distance from its own axis per radian, and an earlier joint `j +
+    /// 1` at most its distance from frame `f - 1`'s origin plus the chain of origins from
+    /// frame `j` to frame `f - 1`. A pair whose mover rides on frame `f` closes by at most
+    /// `sum(by_frame[f][j] |dq[j]|)` over the joints between the pair's frames.
+    pub fn reach_bounds_by_frame_m(
+        &self,
+        frames: &[Isometry3<f64>; 7],
+        held: Option<(Point3<f64>, f64)>,
+    ) -> [[f64; 6]; 7] {
+        let mut by_frame = [[0.0; 6]; 7];
+        for f in 1..=6 {
+            let mut spheres: Vec<(Point3<f64>, f64)> = self
+                .parts
+                .iter()
+                .filter(|p| p.frame == f)
+                .map(|p| {
+                    let (c, r) = p.solid.bounding_sphere();
+                    (frames[f] * p.frame_from_part * c, r)
+                })
+                .collect();
+            if f == 6 {
+                spheres.extend(held.map(|(c, r)| (frames[6] * c, r)));
+            }
+            let origin = Point3::from(frames[f - 1].translation.vector);
+            let axis: Vector3<f64> = frames[f - 1].rotation * Vector3::z();
+            let (mut from_axis, mut from_origin) = (0.0_f64, 0.0_f64);
+            for (c, r) in &spheres {
+                let d = c - origin;
+                from_origin = from_origin.max(d.norm() + r);
+                from_axis = from_axis.max((d - axis * d.dot(&axis)).norm() + r);
+            }
+            by_frame[f][f - 1] = from_axis.min(from_origin);
+            let mut chain = 0.0;
+            for j in (0..f - 1).rev() {
+                chain += (frames[j + 1].translation.vector - frames[j].translation.vector).norm();
+                by_frame[f][j] = chain + from_origin;
+            }
+        }
+        by_frame
     }
 }

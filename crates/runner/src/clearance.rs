@@ -4,7 +4,8 @@
 //! A path is a polyline in joint space (a joint move's waypoints, a line's dense joint
 //! samples). It is checked by conservative advancement: at a configuration the smallest
 //! distance `d` between any checked pair is measured, and since a joint step `dq` moves no
-//! point of the robot farther than `sum(rho[i] |dq[i]|)` ([`geometry::RobotShapes::reach_bounds_m`]),
+//! point of the robot farther than `sum(rho[i] |dq[i]|)`
+//! ([`geometry::RobotShapes::reach_bounds_m`]),
 //! the path can advance by that much of `d - clearance` before it must be measured again.
 //! Nothing between two measurements can come closer than the clearance, so the check is a
 //! true sweep, not a sampling. Each pair's bound counts only the joints that move its two
@@ -12,7 +13,11 @@
 //! robot against itself, the joints between the two frames), and a pair is measured again
 //! only when its bound could fall below its clearance within the next step: on the peers'
 //! 50 queries this made planning 7x faster than one bound for everything, remeasured within
-//! 0.1 m (task-mode median 41 -> 6 ms with the self-collision pairs).
+//! 0.1 m (task-mode median 41 -> 6 ms with the self-collision pairs). A pair's bound per
+//! radian is also only that of the frame its mover rides on
+//! ([`geometry::RobotShapes::reach_bounds_by_frame_m`]), not of the whole robot beyond the
+//! joint: the forearm and the second wrist link, 12 mm apart in most of the peers' queries,
+//! limited most steps by the hand's swing about the wrist (task-mode median 3.2 -> 1.5 ms).
 //!
 //! The robot is also checked against itself: every pair of links the allowed-collision matrix
 //! ([`geometry::SelfCollision`], derived once per mission by [`self_collision`]) says is
@@ -297,15 +302,18 @@ pub(crate) struct Checker<'a> {
 }
 
 impl Checker<'_> {
-    /// The displacement bound per radian of each joint, for `robot` carrying `carried`.
-    fn rho(&self, robot: &RobotGeometry, carried: Option<&Carried>, q: &Joints) -> [f64; 6] {
+    /// The displacement bounds per radian of each joint, for `robot` carrying `carried`.
+    fn reach(&self, robot: &RobotGeometry, carried: Option<&Carried>, q: &Joints) -> Reach {
         let frames = self.model.base_from_dh_frames(q);
-        let extra = carried.map_or(0.0, |c| {
+        let held = carried.map(|c| {
             let (center, radius) = c.solid.bounding_sphere();
-            let tool0_from_center = self.model.tool0_from_tcp * c.tcp_from_cube * center;
-            tool0_from_center.coords.norm() + radius
+            (self.model.tool0_from_tcp * c.tcp_from_cube * center, radius)
         });
-        robot.shapes.reach_bounds_m(&frames, extra)
+        let extra = held.map_or(0.0, |(c, r)| c.coords.norm() + r);
+        Reach {
+            rho: robot.shapes.reach_bounds_m(&frames, extra),
+            by_frame: robot.shapes.reach_bounds_by_frame_m(&frames, held),
+        }
     }
 
     /// Every pair the check measures: a robot part (or the carried cube) and an obstacle,
@@ -485,14 +493,14 @@ impl Checker<'_> {
         // bound is 0 there): only then is the first knot's scan a function of the start.
         let mut starts = starts.filter(|_| clearance_m > 0.0);
         let known = starts.as_ref().and_then(|s| s.get(first)).cloned();
-        let rho = known
+        let reach = known
             .as_ref()
-            .map_or_else(|| self.rho(robot, carried, first), |f| f.rho);
+            .map_or_else(|| self.reach(robot, carried, first), |f| f.reach);
         let Knots {
             q: knots,
             along,
             travel,
-        } = Knots::along(path, &rho)?;
+        } = Knots::along(path, &reach.rho)?;
         let total = along.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
         let mut best = Clear {
             min_distance_m: FAR_M,
@@ -509,7 +517,7 @@ impl Checker<'_> {
             let limit = (along[k + 1..].partition_point(|&a| a - along[k] <= MAX_ADVANCE_M) + k)
                 .max(k + 1)
                 .min(knots.len() - 1);
-            let to_limit = Closing::between(&rho, &travel[k], &travel[limit]);
+            let to_limit = Closing::between(&reach, &travel[k], &travel[limit]);
             let (world_from_frames, refresh) = match (&known, k) {
                 (Some(start), 0) => {
                     for (pair, bound) in pairs.iter_mut().zip(&start.bounds) {
@@ -532,7 +540,7 @@ impl Checker<'_> {
             };
             if k == 0 && known.is_none() {
                 if let Some(s) = starts.as_deref_mut() {
-                    s.insert(first, rho, world_from_frames, pairs);
+                    s.insert(first, reach, world_from_frames, pairs);
                 }
             }
             let d = pairs[nearest].bound_m;
@@ -568,46 +576,14 @@ impl Checker<'_> {
             if k + 1 == knots.len() {
                 return Ok(best);
             }
-            let next = farthest_fit(&rho, &travel, k, limit, &slack);
-            let step = Closing::between(&rho, &travel[k], &travel[next]);
+            let next = farthest_fit(&reach, &travel, k, limit, &slack);
+            let step = Closing::between(&reach, &travel[k], &travel[next]);
             for pair in pairs.iter_mut() {
                 pair.bound_m -= step.of(pair);
             }
             k = next;
         }
     }
-}
-
-/// The farthest knot after `k`, up to `limit`, that every pair's slack reaches: a step is
-/// safe when every range of joints `lo..hi` closes the pairs it moves by no more than their
-/// least slack `slack[lo][hi]`. At least the next knot: knots are at most
-/// [`KNOT_SPACING_M`] of bound apart, so that much is the check's resolution.
-fn farthest_fit(
-    rho: &[f64; 6],
-    travel: &[[f64; 6]],
-    k: usize,
-    limit: usize,
-    slack: &[[f64; 7]; 6],
-) -> usize {
-    let fits = |n: usize| {
-        (0..6).all(|lo| {
-            let mut closing = 0.0;
-            (lo + 1..=6).all(|hi| {
-                closing += rho[hi - 1] * (travel[n][hi - 1] - travel[k][hi - 1]);
-                closing <= slack[lo][hi]
-            })
-        })
-    };
-    let (mut next, mut hi) = (k + 1, limit);
-    while next < hi {
-        let mid = (next + hi).div_ceil(2);
-        if fits(mid) {
-            next = mid;
-        } else {
-            hi = mid - 1;
-        }
-    }
-    next
 }
 
 /// A path cut into dense knots, at most [`KNOT_SPACING_M`] of displacement bound apart.
@@ -719,33 +695,6 @@ impl Pair<'_> {
     }
 }
 
-/// How much a pair's gap can close between two knots, for every range of joints `lo..hi`
-/// that can move a pair (computed once per step rather than once per pair: a check has a few
-/// hundred pairs and only 21 ranges).
-struct Closing([[f64; 7]; 7]);
-
-impl Closing {
-    /// Between two knots whose joints have travelled `from` and `to` (cumulative |dq| per
-    /// joint), given the displacement bounds `rho`: `sum(rho[j] (to[j] - from[j]))` over
-    /// `lo..hi`, summed in joint order.
-    fn between(rho: &[f64; 6], from: &[f64; 6], to: &[f64; 6]) -> Closing {
-        let mut table = [[0.0; 7]; 7];
-        for (lo, row) in table.iter_mut().enumerate().take(6) {
-            let mut sum = -0.0;
-            for hi in lo + 1..=6 {
-                sum += rho[hi - 1] * (to[hi - 1] - from[hi - 1]);
-                row[hi] = sum;
-            }
-        }
-        Closing(table)
-    }
-
-    /// How much `pair`'s gap can close, m.
-    fn of(&self, pair: &Pair<'_>) -> f64 {
-        self.0[pair.joints.0][pair.joints.1]
-    }
-}
-
 /// The robot's pairs with itself: every two parts of links the matrix checks, and the held
 /// cube with every part of a link the matrix checks it with.
 fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec<Pair<'r>> {
@@ -816,7 +765,10 @@ pub(crate) fn untilted_in_hand(
 
 #[path = "clearance_edges.rs"]
 mod edges;
+#[path = "clearance_step.rs"]
+mod step;
 use edges::Starts;
+use step::{Closing, Reach, farthest_fit};
 
 #[cfg(test)]
 #[path = "clearance_tests.rs"]

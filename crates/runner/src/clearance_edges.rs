@@ -9,7 +9,7 @@ use std::rc::Rc;
 use control::Joints;
 use nalgebra::Isometry3;
 
-use super::{Allowed, Blocked, Carried, Checker, Clear, Pair, RobotGeometry};
+use super::{Allowed, Blocked, Carried, Checker, Clear, Pair, Reach, RobotGeometry};
 
 /// What a check found at the first configuration of its path, by the configuration's bits.
 #[derive(Default)]
@@ -17,7 +17,7 @@ pub(super) struct Starts(HashMap<[u64; 6], Rc<Start>>);
 
 /// One first configuration: its displacement bounds, frames and every pair's measurement.
 pub(super) struct Start {
-    pub rho: [f64; 6],
+    pub reach: Reach,
     pub world_from_frames: [Isometry3<f64>; 7],
     pub bounds: Vec<f64>,
 }
@@ -34,7 +34,7 @@ impl Starts {
     pub fn insert(
         &mut self,
         q: &Joints,
-        rho: [f64; 6],
+        reach: Reach,
         world_from_frames: [Isometry3<f64>; 7],
         pairs: &[Pair<'_>],
     ) {
@@ -42,7 +42,7 @@ impl Starts {
         self.0.insert(
             bits(q),
             Rc::new(Start {
-                rho,
+                reach,
                 world_from_frames,
                 bounds,
             }),

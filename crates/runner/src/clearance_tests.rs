@@ -277,3 +277,76 @@ fn a_tilted_hand_keeps_its_closing_axis_level_and_the_cube_its_yaw() {
         assert!(in_tilted.angle_to(&in_down) < 1e-12);
     }
 }
+
+/// A point's displacement relative to frame `lo` between two configurations, m.
+fn moved_in_frame(
+    model: &UrModel,
+    lo: usize,
+    f: usize,
+    p: &Point3<f64>,
+    a: &Joints,
+    b: &Joints,
+) -> f64 {
+    let at = |q: &Joints| {
+        let frames = model.base_from_dh_frames(q);
+        frames[lo].inverse() * frames[f] * p
+    };
+    (at(b) - at(a)).norm()
+}
+
+#[test]
+fn no_point_of_a_frame_moves_farther_than_its_reach_bounds() {
+    // Points on the bounding spheres of every part (and of a held cube), moved along random
+    // straight joint-space segments from random configurations: relative to every earlier
+    // frame, never farther (at the end or anywhere on the way) than the bounds taken at the
+    // start say, and the bounds never beyond the whole robot's.
+    let mut model = UrModel::ur5();
+    model.tool0_from_tcp = Isometry3::translation(0.0, 0.0, 0.19);
+    let shapes = stick_ur5(&model, 0.08);
+    let cube = Solid::new(&cube_shape(0.05));
+    let (c, r) = cube.bounding_sphere();
+    let held = (model.tool0_from_tcp * c, r);
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut unit = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..40 {
+        let a: Joints = std::array::from_fn(|_| (unit() - 0.5) * 6.0);
+        let dq: Joints = std::array::from_fn(|_| (unit() - 0.5) * 1.2);
+        let frames = model.base_from_dh_frames(&a);
+        let by_frame = shapes.reach_bounds_by_frame_m(&frames, Some(held));
+        let rho = shapes.reach_bounds_m(&frames, held.0.coords.norm() + held.1);
+        let mut points: Vec<(usize, Point3<f64>)> = Vec::new();
+        for part in &shapes.parts {
+            let (c, r) = part.solid.bounding_sphere();
+            let u = nalgebra::Vector3::new(unit() - 0.5, unit() - 0.5, unit() - 0.5).normalize();
+            points.push((part.frame, part.frame_from_part * (c + u * r)));
+        }
+        points.push((6, held.0 + nalgebra::Vector3::new(0.0, held.1, 0.0)));
+        for (f, p) in points.iter().filter(|(f, _)| *f > 0) {
+            for lo in 0..*f {
+                assert!(by_frame[*f][lo] <= rho[lo] + 1e-12, "frame {f} joint {lo}");
+                for k in 1..=4 {
+                    let s = f64::from(k) / 4.0;
+                    // Only the joints between the two frames move.
+                    let b: Joints = std::array::from_fn(|j| {
+                        if (lo..*f).contains(&j) {
+                            a[j] + dq[j] * s
+                        } else {
+                            a[j]
+                        }
+                    });
+                    let bound: f64 = (lo..*f).map(|j| by_frame[*f][j] * (dq[j] * s).abs()).sum();
+                    let moved = moved_in_frame(&model, lo, *f, p, &a, &b);
+                    assert!(
+                        moved <= bound + 1e-9,
+                        "frame {f} from {lo}: {moved} > {bound}"
+                    );
+                }
+            }
+        }
+    }
+}
