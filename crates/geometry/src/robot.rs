@@ -95,11 +95,14 @@ impl RobotShapes {
     ///
     /// Two distances no joint changes make them: a point of frame `f` keeps its distance from
     /// frame `f - 1`'s origin and from joint `f`'s axis (frame `f` turns about that axis,
-    /// which passes through that origin), and consecutive origins keep theirs. So joint `f`
-    /// moves it at most its distance from its own axis per radian, and an earlier joint `j +
-    /// 1` at most its distance from frame `f - 1`'s origin plus the chain of origins from
-    /// frame `j` to frame `f - 1`. A pair whose mover rides on frame `f` closes by at most
-    /// `sum(by_frame[f][j] |dq[j]|)` over the joints between the pair's frames.
+    /// which passes through that origin), consecutive origins keep theirs, and frame `j +
+    /// 1`'s origin keeps its distance from joint `j + 1`'s axis (on a UR the DH `a`, 0 for
+    /// the shoulder and wrists, whose next origins lie on the axis). So joint `f` moves it at
+    /// most its distance from its own axis per radian, and an earlier joint `j + 1` at most
+    /// frame `j + 1`'s origin's distance from that axis, plus the chain of origins from frame
+    /// `j + 1` to frame `f - 1`, plus the point's distance from frame `f - 1`'s origin. A pair
+    /// whose mover rides on frame `f` closes by at most `sum(by_frame[f][j] |dq[j]|)` over
+    /// the joints between the pair's frames.
     pub fn reach_bounds_by_frame_m(
         &self,
         frames: &[Isometry3<f64>; 7],
@@ -128,10 +131,18 @@ impl RobotShapes {
                 from_axis = from_axis.max((d - axis * d.dot(&axis)).norm() + r);
             }
             by_frame[f][f - 1] = from_axis.min(from_origin);
+            // The chain of origins from frame j + 1 to frame f - 1.
             let mut chain = 0.0;
             for j in (0..f - 1).rev() {
-                chain += (frames[j + 1].translation.vector - frames[j].translation.vector).norm();
-                by_frame[f][j] = chain + from_origin;
+                let (o, next) = (
+                    frames[j].translation.vector,
+                    frames[j + 1].translation.vector,
+                );
+                let z: Vector3<f64> = frames[j].rotation * Vector3::z();
+                let off = next - o;
+                let off_axis = (off - z * off.dot(&z)).norm();
+                by_frame[f][j] = off_axis + chain + from_origin;
+                chain += off.norm();
             }
         }
         by_frame
