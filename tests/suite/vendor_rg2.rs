@@ -495,3 +495,32 @@ fn the_grip_holds_above_coulombs_bound_and_slips_below() {
         }
     }
 }
+
+#[test]
+fn a_tilted_grasp_keeps_the_knuckles_off_the_cube() {
+    // Wide seed 23: a pillar between the base and c1 leaves only a hand tilted 74.5 deg
+    // (docs/planning.md, "Tilted grasps"). The level cube then turns the other way in the
+    // hand, and its corners come nearer the four-bar's knuckles: with the grasp depth measured
+    // for the hand straight down, right_inner_knuckle pressed on c1 with 13 N in the close.
+    if third_party(VENDOR_URDF).is_none() {
+        return;
+    }
+    let cell = Scene::load(&repo().join("tests/data/vendor-rg2.toml"), &[])
+        .expect("tests/data/vendor-rg2.toml loads");
+    let scene = scene::random::generate(&cell, &scene::random::RandomSpec::wide(), 23)
+        .expect("wide seed 23 generates");
+    let report: RunReport = run_scene(&scene, 23).expect("it runs");
+    let tilted = report
+        .missions
+        .iter()
+        .flat_map(|m| &m.tasks)
+        .filter_map(|t| t.plan.as_ref())
+        .any(|p| p.grasp_tilt_rad.abs() > 0.1);
+    assert!(tilted, "no task needed a tilted hand any more");
+    assert_eq!(
+        report.verdict,
+        Verdict::Pass,
+        "{:?}",
+        report.missions[0].failures
+    );
+}

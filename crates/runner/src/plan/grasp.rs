@@ -10,7 +10,7 @@ use nalgebra::Isometry3;
 use super::candidates::Candidate;
 use super::route::MoveSpec;
 use super::{Phase, PickPlan, PlanFailure, Planner, no_path, plan_error};
-use crate::clearance::{Carried, World, cube_shape, tcp_tilted};
+use crate::clearance::{Carried, World, cube_shape, tcp_down, tcp_tilted};
 use crate::failure::FailureKind;
 use crate::support::yaw_of;
 
@@ -46,9 +46,12 @@ impl Planner<'_> {
         tilts: &[f64],
     ) -> Result<PickPlan, PlanFailure> {
         let size = self.scene.cubes.get(cube).map_or(0.05, |c| c.size_m);
-        let depth = self.grasp_depth_m(cube, size);
+        let depths: Vec<f64> = tilts
+            .iter()
+            .map(|&tilt| self.grasp_depth_m(cube, size, tilt))
+            .collect();
         let (candidates, mut last_error) =
-            self.pick_candidates(world_from_cube, q_now, carry_z, depth, tilts);
+            self.pick_candidates(world_from_cube, q_now, carry_z, &depths, tilts);
         let carried = Carried {
             name: cube.to_string(),
             tcp_from_cube: Isometry3::identity(),
@@ -84,14 +87,21 @@ impl Planner<'_> {
     /// [`GRASP_DEPTH_STEP_M`], that keeps them that far apart, at most
     /// [`MAX_GRASP_DEPTH_FRACTION`] of the edge (past that, the depth with the most room).
     /// The gripper's own geometry, at the grip's width, decides: only the pads meet the cube.
-    pub(crate) fn grasp_depth_m(&self, cube: &str, size_m: f64) -> f64 {
+    /// With the hand tilted by `tilt_rad` ([`tcp_tilted`]) the level cube is turned the other
+    /// way in the hand, and its corners come nearer the knuckles: the room is measured so.
+    pub(crate) fn grasp_depth_m(&self, cube: &str, size_m: f64, tilt_rad: f64) -> f64 {
         let Some(closed) = self.closed.get(cube) else {
             return 0.0;
         };
         let solid = Solid::new(&cube_shape(size_m));
         let tool0_from_tcp = self.model.tool0_from_tcp;
+        let in_hand =
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::y_axis(), -tilt_rad);
         let room = |depth: f64| {
-            let tool0_from_cube = tool0_from_tcp * Isometry3::translation(0.0, 0.0, depth);
+            let mut tool0_from_cube = tool0_from_tcp * Isometry3::translation(0.0, 0.0, depth);
+            if tilt_rad != 0.0 {
+                tool0_from_cube.rotation *= in_hand;
+            }
             closed
                 .shapes
                 .parts
@@ -124,13 +134,14 @@ impl Planner<'_> {
     }
 
     /// Every grasp to try, cheapest first, and the first pose above the cube that had no IK
-    /// solution. The TCP grips the cube `depth_m` above its centre ([`Self::grasp_depth_m`]).
+    /// solution. At each of `tilts` the TCP grips the cube's centre that tilt's `depths_m`
+    /// beyond it along the tool's axis ([`Self::grasp_depth_m`]).
     fn pick_candidates(
         &self,
         world_from_cube: &Isometry3<f64>,
         q_now: &Joints,
         carry_z: f64,
-        depth_m: f64,
+        depths_m: &[f64],
         tilts: &[f64],
     ) -> (Vec<PickCandidate>, Option<PlanFailure>) {
         let branch_now = self.branch_of(q_now);
@@ -139,12 +150,16 @@ impl Planner<'_> {
         let mut last_error: Option<PlanFailure> = None;
         for k in 0..4 {
             let yaw = cube_yaw + f64::from(k) * FRAC_PI_2;
-            for &tilt in tilts {
-                let grasp = tcp_tilted(
-                    world_from_cube.translation.vector + nalgebra::Vector3::z() * depth_m,
-                    yaw,
-                    tilt,
-                );
+            for (&tilt, &depth_m) in tilts.iter().zip(depths_m) {
+                let centre = world_from_cube.translation.vector;
+                let grasp = if tilt == 0.0 {
+                    tcp_down(centre + nalgebra::Vector3::z() * depth_m, yaw)
+                } else {
+                    // The cube's centre `depth_m` beyond the TCP along the tool's z.
+                    let mut pose = tcp_tilted(centre, yaw, tilt);
+                    pose.translation.vector -= pose.rotation * nalgebra::Vector3::z() * depth_m;
+                    pose
+                };
                 let mut above = grasp;
                 above.translation.vector.z = carry_z;
                 let found = self.candidates(&above, q_now, branch_now);
