@@ -99,20 +99,24 @@ fn a_cube_boxed_in_by_its_neighbours_has_no_path() {
 }
 
 #[test]
-fn a_line_through_the_shoulder_singularity_is_a_singular_path() {
-    // A cube 12 cm from the base's axis: the descent would pass the wrist centre over the
-    // shoulder axis.
+fn a_line_through_the_shoulder_singularity_is_avoided_by_tilting_the_hand() {
+    // A cube 12 cm from the base's axis: with the hand straight down the descent would pass
+    // the wrist centre over the shoulder axis (`singular_path`, which refused this task
+    // before the planner could tilt the hand). A hand tilted about its closing axis keeps the
+    // wrist centre off that axis: the planner tilts only when nothing straight down is clear,
+    // and the cube is carried.
     let r = run(
         "default.toml",
         &[ONE_TASK, "cubes.red.position_m=[0.12, 0.0, 0.725]"],
         0,
     );
-    assert_eq!(
-        first(&r),
-        Some(FailureKind::SingularPath),
-        "{:?}",
-        details(&r)
-    );
+    assert_eq!(first(&r), None, "{:?}", details(&r));
+    let tilt = r.missions[0].tasks[0]
+        .plan
+        .as_ref()
+        .map(|p| p.grasp_tilt_rad)
+        .expect("a plan");
+    assert!(tilt.abs() > 0.1, "the hand was not tilted: {tilt} rad");
 }
 
 /// The default cell with the red cube alone and 2 cm of perception noise: the controller

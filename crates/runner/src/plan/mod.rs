@@ -406,3 +406,28 @@ fn fmt_p(pose: &Isometry3<f64>) -> String {
     let p = pose.translation.vector;
     format!("({:.3}, {:.3}, {:.3}) m", p.x, p.y, p.z)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_line_through_a_singularity_is_a_singular_path_and_one_out_of_reach_a_route() {
+        let singular = PlanError::Singular {
+            at_fraction: 0.5,
+            kind: control::SingularityKind::Shoulder,
+        };
+        let f = plan_error(singular, "the descent to the cube");
+        assert_eq!(f.kind, FailureKind::SingularPath);
+        assert!(
+            f.detail.starts_with("the descent to the cube: "),
+            "{}",
+            f.detail
+        );
+        let out = PlanError::Unreachable {
+            at_fraction: 0.5,
+            reason: "out of reach".into(),
+        };
+        assert_eq!(plan_error(out, "the lift").kind, FailureKind::NoPath);
+    }
+}
