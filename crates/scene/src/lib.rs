@@ -82,9 +82,9 @@ pub use overrides::split_key_value;
 pub use valid::ValidScene;
 pub use validate::{MAX_CAMERA_RATE_HZ, MAX_DEPTH_NOISE_M, MAX_DEPTH_RANGE_M, MAX_RESOLUTION_PX};
 pub use validate::{
-    MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DT_S, MAX_GRAVITY_M_S2,
-    MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M, MAX_TCP_OFFSET_M, MAX_TIMEOUT_S,
-    MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
+    MAX_CONTACT_DAMPING_RATIO, MAX_CONTACT_FREQUENCY_HZ, MAX_DRIVE_INERTIA_KG, MAX_DT_S,
+    MAX_GRAVITY_M_S2, MAX_GRIP_FORCE_N, MAX_JOINT_GAIN, MAX_PREDICTION_DISTANCE_M,
+    MAX_TCP_OFFSET_M, MAX_TIMEOUT_S, MIN_DT_S, OVERLAP_EPSILON_M, REST_TOLERANCE_M,
 };
 pub use vision::{COLOR_WORDS, Camera, color_of_word, color_word};
 
@@ -367,6 +367,11 @@ section! {
         pub speed_m_s: f64 = 0.05,
         /// Pad friction coefficient; default 0.8. Must be >= 0.
         pub pad_friction: f64 = 0.8,
+        /// The finger drive's inertia as each pad feels it along the closing axis (the motor
+        /// and gear train reflected through the linkage, MuJoCo's `armature`): added to the
+        /// finger joints' inertia, not to their weight. Default 0.1 kg; within [0, 10] kg
+        /// ([`MAX_DRIVE_INERTIA_KG`]). Why it matters: `sim`'s gripper.
+        pub drive_inertia_kg: f64 = 0.1,
         /// Width the fingers open to before a grasp; default 0.08 m. Must be positive and wider
         /// than every cube a task moves.
         pub open_width_m: f64 = 0.08,

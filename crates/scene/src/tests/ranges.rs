@@ -190,6 +190,7 @@ fn robot_gripper_and_motion_ranges() {
         "robot.joint_stiffness_nm_rad=0",
         "robot.joint_damping_nms_rad=-1",
         "gripper.pad_friction=-0.1",
+        "gripper.drive_inertia_kg=-0.01",
         "gripper.open_width_m=0",
         "motion.joint_speed_rad_s=0",
         "motion.joint_accel_rad_s2=-1",
@@ -200,6 +201,11 @@ fn robot_gripper_and_motion_ranges() {
     has(&p, "robot.joint_stiffness_nm_rad", "must be positive");
     has(&p, "robot.joint_damping_nms_rad", "must not be negative");
     has(&p, "gripper.pad_friction", "must not be negative");
+    has(
+        &p,
+        "gripper.drive_inertia_kg",
+        "must be between 0.0 and 10.0",
+    );
     has(&p, "gripper.open_width_m", "must be positive");
     has(&p, "motion.joint_speed_rad_s", "must be positive");
     has(&p, "motion.joint_accel_rad_s2", "must be positive");
@@ -211,6 +217,7 @@ fn robot_gripper_and_motion_ranges() {
         BASE,
         &[
             "robot.joint_damping_nms_rad=0",
+            "gripper.drive_inertia_kg=0",
             "motion.approach_height_m=0",
         ],
     );

@@ -44,6 +44,10 @@ pub const MAX_JOINT_GAIN: f64 = 1e12;
 /// while 120 N still placed within 1.1 mm. 1e19 N reported a `slip`.
 pub const MAX_GRIP_FORCE_N: f64 = 100.0;
 
+/// The largest finger drive inertia accepted (`gripper.drive_inertia_kg`), 10 kg per pad:
+/// two hundred times the project's RG2 finger link, far past any gripper drive.
+pub const MAX_DRIVE_INERTIA_KG: f64 = 10.0;
+
 /// The largest TCP offset component accepted (`gripper.tcp_offset_m`), 1 m: no gripper's
 /// tool centre point is a metre from the link it is given on.
 pub const MAX_TCP_OFFSET_M: f64 = 1.0;
@@ -208,6 +212,12 @@ fn gripper_ranges(scene: &Scene, out: &mut Vec<Problem>) {
         "gripper.pad_friction".into(),
         g.pad_friction,
         NonNegative,
+    );
+    rule(
+        out,
+        "gripper.drive_inertia_kg".into(),
+        g.drive_inertia_kg,
+        Within(0.0, MAX_DRIVE_INERTIA_KG),
     );
     rule(out, "gripper.open_width_m".into(), g.open_width_m, Positive);
     for (i, x) in g.tcp_offset_m.iter().enumerate() {
