@@ -365,6 +365,7 @@ impl Cell {
         let joints = &mut self.world.multibody_joints;
         self.gripper.couple_fingers(joints);
         self.gripper.undamp_joints(joints);
+        self.gripper.set_drive_inertia(joints);
         self.set_start_pose(&scene.robot.home_q_rad, scene.gripper.open_width_m)?;
         let joints = &mut self.world.multibody_joints;
         self.gripper.free_followers(joints);

@@ -73,6 +73,8 @@ pub(super) struct Gripper {
     /// The rate-limited driver target (m or rad), what the finger servo tracks.
     pub driver_target: f64,
     gains: ServoGains,
+    /// `gripper.drive_inertia_kg`: the drive's inertia at each pad, kg.
+    drive_inertia_kg: f64,
     /// Every pad collider.
     pub pad_colliders: Vec<ColliderHandle>,
     /// The pad links with their colliders, in URDF order (left, right for the RG2).
@@ -118,6 +120,7 @@ impl Gripper {
             },
             driver_target: 0.0,
             gains: ServoGains::default(),
+            drive_inertia_kg: scene.drive_inertia_kg,
             pad_colliders: Vec::new(),
             fingers: Vec::new(),
         }
@@ -196,6 +199,48 @@ impl Gripper {
             {
                 *d = 0.0;
             }
+        }
+    }
+
+    /// Gives every gripper joint the drive's inertia as rapier's per-DOF armature, spread
+    /// evenly over the driver and its followers so that the width's motion feels `m` at each
+    /// pad ([`Self::spread_drive_inertia`]). Two prismatic fingers ([`WidthMap::JointSum`])
+    /// get `m` on each finger joint, once; a linkage ([`WidthMap::Pads`]) gets it each step
+    /// through the linkage's slope at the driver's value ([`Self::servo_through_table`]).
+    ///
+    /// Why: a cube between two 45 g fingers is a light-heavy-light chain that rapier's solver,
+    /// one sweep per substep while a pad touches a cube, does not converge. With the drive's
+    /// inertia left out, a 1.7 kg cube in the UR10e's hand (32 N, three times Coulomb's bound)
+    /// rang between the pads at half the step rate as the lift started, the pad forces swinging
+    /// 10-50 N in opposition, until the protective stop tripped (wide seed 7); the UR5's 1.1x
+    /// grips slipped the same way (7.7-16.9 N around 12.3 N). 0.05 kg per pad already holds
+    /// it; the default 0.1 kg is the project's choice with a margin, not a datasheet figure
+    /// (OnRobot publishes none; a geared drive reflects its rotor's inertia times the square
+    /// of its reduction, which dwarfs light finger links). docs/scene.md has the measurements.
+    pub fn set_drive_inertia(&self, joints: &mut MultibodyJointSet) {
+        if matches!(self.width, WidthMap::JointSum) {
+            self.spread_drive_inertia(joints, self.width_gain());
+        }
+    }
+
+    /// Puts the same armature `A` on the driver and every follower such that the pads, moving
+    /// the width at `slope` = `dw/dq` of the driver, carry the drive's `m` each: each pad moves
+    /// `slope / 2` per unit of the driver, and a follower `k` (its `<mimic>` multiplier) times
+    /// the driver, so `A (1 + sum k^2) = m slope^2 / 2`. For two mirrored prismatic fingers
+    /// (`slope` 2, `k` 1) `A` is `m`. Spread over every joint, not put on the driver alone:
+    /// each follower is a DOF of its own, held to the driver only by its coupling row, and a
+    /// light one is the same light link beside a heavy cube (the vendor RG2 on wide seeds 91,
+    /// 131 and 132: with the driver alone 131's stack was knocked, spread all three pass).
+    fn spread_drive_inertia(&self, joints: &mut MultibodyJointSet, slope: f64) {
+        let ratio_sq: f64 = 1.0
+            + self
+                .followers
+                .iter()
+                .map(|f| f.multiplier.powi(2))
+                .sum::<f64>();
+        let armature = self.drive_inertia_kg * slope * slope / 2.0 / ratio_sq;
+        for joint in self.joints() {
+            set_armature(joints, joint, armature);
         }
     }
 
@@ -287,6 +332,7 @@ impl Gripper {
             .max(MIN_WIDTH_SLOPE);
         self.driver_target = position;
         let gain2 = slope * slope / 2.0;
+        self.spread_drive_inertia(joints, slope);
         let target = MotorTarget {
             position,
             velocity,
@@ -435,5 +481,15 @@ impl Cell {
     fn measured_pads(&self) -> Option<PadSeparation> {
         self.gripper
             .measured_pads(&self.world, &self.world_from_tool0())
+    }
+}
+
+/// Sets `joint`'s armature (rapier's reflected rotor inertia on its DOF), kg or kg m².
+fn set_armature(joints: &mut MultibodyJointSet, joint: JointRef, armature: f64) {
+    if let Some((mb, link_id)) = joints.get_mut(joint.handle)
+        && let Some(dof) = mb.link(link_id).map(|l| l.assembly_id())
+        && let Some(a) = mb.armature_mut().get_mut(dof)
+    {
+        *a = armature as f32;
     }
 }
