@@ -4,13 +4,15 @@
 //!
 //! The two failing runs, the UR10e's random seed 5 and the `wide` preset's seed 180,
 //! are here with what they showed: their held moves are within the budget as timed (seed 5's
-//! load is 58 % of its pads' friction, seed 180's lift is slowed 1.12x to 90 %), yet at the
-//! default solver setting (`physics.internal_pgs_iterations = 1`) the pads' forces are not
-//! converged and one pad slips (normals 11.7 N and 6.5 N at a 9.3 N grip, with the cube still
-//! in the hand). With the solver converged (4 and 8 sweeps) they pass and the pads use what the
-//! load says. Slowing the moves further does not help: seed 5 still slips with a lift at a
-//! fifth of its speed. At the default setting both still fail (`slip`): that is open, a
-//! matter of the solver's defaults (the performance issue's), listed in docs/planning.md.
+//! load is 58 % of its pads' friction, seed 180's lift is slowed 1.12x to 90 %), yet with the
+//! fingers as light as their links (45 g) and the solver at one sweep per substep the pads'
+//! forces were not converged and one pad slipped (normals 11.7 N and 6.5 N at a 9.3 N grip,
+//! with the cube still in the hand). Slowing the moves did not help: seed 5 still slipped with
+//! a lift at a fifth of its speed. The finger drive's inertia (`gripper.drive_inertia_kg`,
+//! default 0.1 kg per pad) is what the light-heavy-light chain lacked: with it both pass at the
+//! default solver setting, and without it (0) both still slip, which these tests also hold.
+//! The UR10e's `wide` seed 7 is the same ringing at three times Coulomb's bound: a 1.7 kg cube
+//! shaking between the pads as the lift starts, until the protective stop trips.
 
 use crate::common;
 use common::{repo, third_party};
@@ -87,9 +89,20 @@ fn the_default_scene_plans_and_measures_the_held_cubes_acceleration_unslowed() {
     }
 }
 
+/// The slip of a grip the drive's inertia holds, at `gripper.drive_inertia_kg = 0`.
+fn assert_slips_without_the_drive(report: &RunReport) {
+    let kinds: Vec<_> = report
+        .missions
+        .iter()
+        .flat_map(|m| &m.failures)
+        .map(|f| f.kind)
+        .collect();
+    assert!(kinds.contains(&runner::FailureKind::Slip), "{kinds:?}");
+}
+
 #[test]
-fn the_ur10e_seed_5_is_within_its_grip_and_passes_with_the_solver_converged() {
-    let Some(report) = ur10e_seed_5(&["physics.internal_pgs_iterations=4"]) else {
+fn the_ur10e_seed_5_is_within_its_grip_and_passes() {
+    let Some(report) = ur10e_seed_5(&[]) else {
         return;
     };
     assert_passes(&report);
@@ -106,8 +119,16 @@ fn the_ur10e_seed_5_is_within_its_grip_and_passes_with_the_solver_converged() {
 }
 
 #[test]
-fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes_with_the_solver_converged() {
-    let report = wide_seed_180(&["physics.internal_pgs_iterations=8"]);
+fn the_ur10e_seed_5_slips_with_fingers_as_light_as_their_links() {
+    let Some(report) = ur10e_seed_5(&["gripper.drive_inertia_kg=0"]) else {
+        return;
+    };
+    assert_slips_without_the_drive(&report);
+}
+
+#[test]
+fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes() {
+    let report = wide_seed_180(&[]);
     assert_passes(&report);
     assert_within_budget(&report);
     // Its 1.1x grips: the weight alone takes 86.5 % of the friction, the lift's 0.5 m/s^2 would
@@ -121,4 +142,39 @@ fn the_wide_seed_180_lift_is_slowed_to_the_budget_and_passes_with_the_solver_con
     for k in slowed {
         assert!(k > 1.05 && k < 1.2, "{k}");
     }
+}
+
+#[test]
+fn the_wide_seed_180_slips_with_fingers_as_light_as_their_links() {
+    assert_slips_without_the_drive(&wide_seed_180(&["gripper.drive_inertia_kg=0"]));
+}
+
+/// The UR10e on the `wide` preset's seed 7, with `extra` overrides; `None` without
+/// `../shared/third_party`.
+fn ur10e_wide_seed_7(extra: &[&str]) -> Option<RunReport> {
+    let urdf = third_party("ur10e_ros2/ur10e.urdf")?;
+    let mut sets = vec![
+        format!("robot.urdf={:?}", urdf.display().to_string()),
+        "robot.model=\"ur10e\"".to_string(),
+    ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    let scene = scene::random::generate(&cell(&sets), &RandomSpec::wide(), 7).expect("a scene");
+    Some(run_scene(&scene, 0).expect("it runs"))
+}
+
+#[test]
+fn the_ur10e_holds_a_heavy_cube_steady_in_the_lift() {
+    // Task 1 lifts c2 (1.69 kg, 32.5 N: 3.1 times Coulomb's bound). Without the drive's
+    // inertia its pad forces swung 10-50 N in opposition at half the step rate, and the elbow
+    // felt 23.5 N·m from contacts where the model expected 7.3 (a protective stop).
+    let Some(report) = ur10e_wide_seed_7(&[]) else {
+        return;
+    };
+    assert_passes(&report);
+    assert_within_budget(&report);
+    let Some(light) = ur10e_wide_seed_7(&["gripper.drive_inertia_kg=0"]) else {
+        return;
+    };
+    let first = &light.missions[0].failures[0];
+    assert_eq!(first.kind, runner::FailureKind::ProtectiveStop, "{first:?}");
 }
