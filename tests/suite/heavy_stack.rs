@@ -1,7 +1,12 @@
-//! A heavy cube on a light one (`physics.stack_pgs_iterations`): the `wide` preset's seed 36
-//! stacks a 1.91 kg cube on a 0.07 kg one. At one solver sweep per substep the pair slid on
-//! the table at 3.1 mm/s after the release (`not_settled`); with the stack's sweeps (the
-//! default 8, while two cubes touch and nothing is held) it settles where it was put.
+//! A heavy cube on a light one, and the two solver settings that keep it where it was put.
+//!
+//! - `physics.stack_pgs_iterations`: the `wide` preset's seed 36 stacks a 1.91 kg cube on a
+//!   0.07 kg one. At one solver sweep per substep the pair slid on the table at 3.1 mm/s after
+//!   the release (`not_settled`); with the stack's sweeps (the default 8, while two cubes touch
+//!   and nothing is held) it settles where it was put.
+//! - `physics.stack_solver_iterations`: seed 441 stacks a 1.51 kg cube on a 0.073 kg one and
+//!   then carries other cubes past it. At the cell's 8 substeps the pair crept 5 mm while a
+//!   cube was carried (`disturbed`); at the stack's 16 it stays.
 
 use crate::common::repo;
 
@@ -10,11 +15,15 @@ use runner::{FailureKind, Verdict};
 use scene::Scene;
 use scene::random::RandomSpec;
 
-fn seed_36(sets: &[&str]) -> RunReport {
+fn wide_seed(seed: u64, sets: &[&str]) -> RunReport {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let cell = Scene::load(&repo().join("scenes/default.toml"), &sets).expect("the scene loads");
-    let scene = scene::random::generate(&cell, &RandomSpec::wide(), 36).expect("a scene");
+    let scene = scene::random::generate(&cell, &RandomSpec::wide(), seed).expect("a scene");
     run_scene(&scene, 0).expect("it runs")
+}
+
+fn seed_36(sets: &[&str]) -> RunReport {
+    wide_seed(36, sets)
 }
 
 #[test]
@@ -27,9 +36,31 @@ fn a_heavy_cube_on_a_light_one_settles_with_the_stack_sweeps() {
 
 #[test]
 fn with_one_sweep_the_same_stack_creeps_and_the_verdict_says_so() {
-    let report = seed_36(&["physics.stack_pgs_iterations=1"]);
+    // The stack's substeps off too: at 16 substeps one sweep holds this stack as well.
+    let report = seed_36(&[
+        "physics.stack_pgs_iterations=1",
+        "physics.stack_solver_iterations=8",
+    ]);
     assert!(
         report.failure_kinds().contains(&FailureKind::NotSettled),
+        "{:?}",
+        report.failure_kinds()
+    );
+}
+
+#[test]
+fn a_heavy_stack_stays_put_while_other_cubes_are_carried() {
+    let report = wide_seed(441, &[]);
+    for m in &report.missions {
+        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
+    }
+}
+
+#[test]
+fn at_the_cells_substeps_the_same_stack_creeps_and_the_verdict_says_so() {
+    let report = wide_seed(441, &["physics.stack_solver_iterations=8"]);
+    assert!(
+        report.failure_kinds().contains(&FailureKind::Disturbed),
         "{:?}",
         report.failure_kinds()
     );

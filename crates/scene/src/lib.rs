@@ -187,6 +187,17 @@ section! {
         /// apply only while nothing is held. Set it to `internal_pgs_iterations` to turn it
         /// off.
         pub stack_pgs_iterations: usize = 8 => ranged(1, MAX_PGS_ITERATIONS),
+        /// Solver substeps per step while two cubes touch, whether or not a pad holds one;
+        /// default 16. Must be in 1..=1000. Equal to `solver_iterations`: off.
+        ///
+        /// Why: the stack's extra sweeps did not stop every heavy-on-light stack from creeping.
+        /// With a 1-1.5 kg cube on a 0.07-0.23 kg one the pair still slid on the table or on
+        /// the cube below at 2-5 mm/s, after the release or while another cube was carried
+        /// (when the stack's sweeps are off, since a pad holds a cube): 6 of the 7 failures of
+        /// the `wide` preset's 1000 scenes, and the `seed_cell` preset's seeds 237 and 411.
+        /// rapier's substeps converge such a chain where its sweeps do not; at 16 all of them
+        /// pass (docs/planning.md). The cost is paid only while a stack stands.
+        pub stack_solver_iterations: usize = 16 => ranged(1, MAX_SOLVER_ITERATIONS),
         /// Solver substeps per step while the arm moves free: every cube asleep (still, so
         /// rapier leaves it out of the solve), the fingers still, no pad touching a cube and
         /// no joint near its limit; default 3. Must be in 1..=1000. Equal to `solver_iterations`: off.
@@ -241,6 +252,7 @@ section! {
         gravity_m_s2,
         stack_pgs_iterations,
         free_solver_iterations,
+        stack_solver_iterations,
     );
 }
 

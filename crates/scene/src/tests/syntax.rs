@@ -85,7 +85,8 @@ fn keys_are_read_in_their_read_order() {
         "unknown key (expected one of: solver_iterations, internal_pgs_iterations, dt_s, \
          friction_in_bias_pass, prediction_distance_m, pad_friction_anchors, \
          contact_natural_frequency_hz, \
-         contact_damping_ratio, gravity_m_s2, stack_pgs_iterations, free_solver_iterations)",
+         contact_damping_ratio, gravity_m_s2, stack_pgs_iterations, free_solver_iterations, \
+         stack_solver_iterations)",
     );
     has(
         &with_sets(&["robot.warp=1"]),

@@ -29,8 +29,8 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
             .into_scene();
         scene.source = None;
         let text = scene.to_toml_string_relative_to(&folder);
-        // `physics.stack_pgs_iterations`, `free_solver_iterations` and
-        // `gripper.drive_inertia_kg` came later, and every resolved scene writes them: the
+        // `physics.stack_pgs_iterations`, `free_solver_iterations`, `stack_solver_iterations`
+        // and `gripper.drive_inertia_kg` came later, and every resolved scene writes them: the
         // generator's own output is what is pinned, so those lines are left out.
         let text: String = text
             .lines()
@@ -38,6 +38,7 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
                 !l.starts_with("stack_pgs_iterations")
                     && !l.starts_with("free_solver_iterations")
                     && !l.starts_with("drive_inertia_kg")
+                    && !l.starts_with("stack_solver_iterations")
             })
             .flat_map(|l| [l, "\n"])
             .collect();

@@ -343,6 +343,7 @@ impl Cell {
             sweeps: super::Sweeps {
                 base: scene.physics.internal_pgs_iterations,
                 stack: scene.physics.stack_pgs_iterations,
+                stack_substeps: scene.physics.stack_solver_iterations,
                 substeps: scene.physics.solver_iterations,
                 free_substeps: scene.physics.free_solver_iterations,
             },

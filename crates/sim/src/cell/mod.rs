@@ -114,6 +114,8 @@ pub(super) struct Sweeps {
     pub base: usize,
     /// `physics.stack_pgs_iterations`.
     pub stack: usize,
+    /// `physics.stack_solver_iterations`.
+    pub stack_substeps: usize,
     /// `physics.solver_iterations`.
     pub substeps: usize,
     /// `physics.free_solver_iterations`.
@@ -128,8 +130,8 @@ pub enum SolverLevel {
     Free,
     /// Anything else, but no stack: `solver_iterations` x `internal_pgs_iterations`.
     Contact,
-    /// Two cubes touch and no pad touches a cube: `solver_iterations` x
-    /// `stack_pgs_iterations`.
+    /// Two cubes touch: `stack_solver_iterations` x `stack_pgs_iterations`, or x
+    /// `internal_pgs_iterations` while a pad touches a cube (the grips keep their one sweep).
     Stack,
 }
 
@@ -192,12 +194,14 @@ impl Cell {
             anchors.step = self.step;
         }
         self.run_line();
-        let level = self.solver_level(limits_armed);
+        let pads_touch = !self.cubes_touching_pads().is_empty();
+        let level = self.solver_level(pads_touch, limits_armed);
         let sweeps = self.sweeps;
         let (substeps, pgs) = match level {
             SolverLevel::Free => (sweeps.free_substeps, sweeps.base),
             SolverLevel::Contact => (sweeps.substeps, sweeps.base),
-            SolverLevel::Stack => (sweeps.substeps, sweeps.stack),
+            SolverLevel::Stack if pads_touch => (sweeps.stack_substeps, sweeps.base),
+            SolverLevel::Stack => (sweeps.stack_substeps, sweeps.stack),
         };
         let params = &mut self.world.integration_parameters;
         params.num_solver_iterations = substeps;
@@ -213,25 +217,26 @@ impl Cell {
     /// every cube sleeps, the fingers are still, no pad touches a cube and no joint limit is
     /// armed (`limits_armed`: a limit's constraint is as stiff as the substeps make it: at 2,
     /// wrist_3 driven past its limit overshot it by 0.018 rad, at 8 by less than 0.01),
-    /// [`SolverLevel::Stack`] while two cubes touch and no pad touches a cube,
+    /// [`SolverLevel::Stack`] while two cubes touch (`pads_touch`: a pad touches a cube),
     /// [`SolverLevel::Contact`] otherwise (the scene keys' docs say why).
-    fn solver_level(&self, limits_armed: bool) -> SolverLevel {
-        let pads_touch = !self.cubes_touching_pads().is_empty();
-        if pads_touch {
-            return SolverLevel::Contact;
+    fn solver_level(&self, pads_touch: bool, limits_armed: bool) -> SolverLevel {
+        if !pads_touch {
+            let bodies = &self.world.bodies;
+            let asleep = self.cubes.iter().all(|c| {
+                bodies
+                    .get(c.body)
+                    .is_none_or(|b| b.is_sleeping() || !b.is_enabled())
+            });
+            let fingers_still = self.gripper_width_rate_m_s().abs() < FREE_FINGER_RATE_M_S;
+            if asleep && fingers_still && !limits_armed {
+                return SolverLevel::Free;
+            }
         }
-        let bodies = &self.world.bodies;
-        let asleep = self.cubes.iter().all(|c| {
-            bodies
-                .get(c.body)
-                .is_none_or(|b| b.is_sleeping() || !b.is_enabled())
-        });
-        let fingers_still = self.gripper_width_rate_m_s().abs() < FREE_FINGER_RATE_M_S;
-        if asleep && fingers_still && !limits_armed {
-            return SolverLevel::Free;
-        }
+        let sweeps = self.sweeps;
+        let off =
+            sweeps.stack_substeps == sweeps.substeps && (pads_touch || sweeps.stack == sweeps.base);
         let np = &self.world.narrow_phase;
-        let stacked = self.sweeps.stack != self.sweeps.base
+        let stacked = !off
             && self.cubes.iter().enumerate().any(|(i, a)| {
                 self.cubes[i + 1..].iter().any(|b| {
                     np.contact_pair(a.collider, b.collider)
