@@ -341,6 +341,7 @@ impl Checker<'_> {
                     mover: Mover::Part(part),
                     other: Other::Obstacle(index),
                     bound_m: 0.0,
+                    floor_m: f64::INFINITY,
                     joints: (0, part.frame),
                 });
             }
@@ -354,6 +355,7 @@ impl Checker<'_> {
                     mover: Mover::Held(c),
                     other: Other::Obstacle(index),
                     bound_m: 0.0,
+                    floor_m: f64::INFINITY,
                     joints: (0, 6),
                 });
             }
@@ -492,6 +494,9 @@ impl Checker<'_> {
         // Every pair is measured at the first knot when there is a clearance to keep (its
         // bound is 0 there): only then is the first knot's scan a function of the start.
         let mut starts = starts.filter(|_| clearance_m > 0.0);
+        for pair in pairs.iter_mut() {
+            pair.floor_m = f64::INFINITY;
+        }
         let known = starts.as_ref().and_then(|s| s.get(first)).cloned();
         let reach = known
             .as_ref()
@@ -532,9 +537,14 @@ impl Checker<'_> {
                 least,
                 least_fresh,
                 slack,
-            }) = self.scan(pairs, &world_from_frames, clearance_m, refresh, |p| {
-                to_limit.of(p)
-            })
+            }) = self.scan_knot(
+                pairs,
+                &world_from_frames,
+                clearance_m,
+                refresh,
+                k == 0,
+                |p| to_limit.of(p),
+            )
             else {
                 return Ok(best);
             };
@@ -671,6 +681,8 @@ struct Pair<'r> {
     mover: Mover<'r>,
     other: Other<'r>,
     bound_m: f64,
+    /// A clearance below the path's, for a pair that starts within it ([`leave_start`]).
+    floor_m: f64,
     /// The joints (0-based, `lo..hi`) whose motion moves the pair's two parts relative to
     /// each other: those between their frames (joint `j` turns frame `j + 1`), all of them up
     /// to the mover's frame against the world. The others move both rigidly together, or
@@ -682,10 +694,11 @@ impl Pair<'_> {
     /// The clearance the pair keeps on a path checked with `clearance_m`: that, or
     /// [`SELF_CLEARANCE_M`] if smaller for the robot against itself.
     fn clearance_m(&self, clearance_m: f64) -> f64 {
-        match self.other {
+        let rule = match self.other {
             Other::Obstacle(_) => clearance_m,
             Other::Part(_) => clearance_m.min(SELF_CLEARANCE_M),
-        }
+        };
+        rule.min(self.floor_m)
     }
 
     /// How far the pair's gap may close before it comes within its clearance, m (negative
@@ -708,6 +721,7 @@ fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec
                     mover: Mover::Part(a),
                     other: Other::Part(b),
                     bound_m: 0.0,
+                    floor_m: f64::INFINITY,
                     joints: (a.frame.min(b.frame), a.frame.max(b.frame)),
                 });
             }
@@ -720,6 +734,7 @@ fn self_pairs<'r>(robot: &'r RobotGeometry, carried: Option<&'r Carried>) -> Vec
                     mover: Mover::Held(c),
                     other: Other::Part(p),
                     bound_m: 0.0,
+                    floor_m: f64::INFINITY,
                     joints: (p.frame, 6),
                 });
             }

@@ -1,8 +1,10 @@
 //! How far a check may step: the displacement bounds at a path's start ([`Reach`]), how much
-//! a step closes each pair ([`Closing`]), and the farthest step every pair's slack allows
-//! ([`farthest_fit`]).
+//! a step closes each pair ([`Closing`]), the farthest step every pair's slack allows
+//! ([`farthest_fit`]), and how a path leaves a start within the clearance ([`leave_start`]).
 
-use super::Pair;
+use nalgebra::Isometry3;
+
+use super::{Checker, Pair, Scan};
 
 /// The displacement bounds per radian of each joint at a path's start
 /// ([`super::Checker::reach`]).
@@ -69,4 +71,41 @@ pub(super) fn farthest_fit(
         }
     }
     next
+}
+
+/// Lets a path leave a start that is already within the clearance of something (the
+/// UR10e's home pose 4 mm from a pillar, `wide` seed 8: every move from it was refused at 0 %):
+/// each such pair, measured exactly at the first knot, keeps half the distance it starts at
+/// instead. A pair that starts touching (0 m) stays blocked. Only a real state of the robot
+/// starts a path this way; the search's nodes are all clear. Whether any pair was eased.
+fn leave_start(pairs: &mut [Pair<'_>], clearance_m: f64) -> bool {
+    let mut eased = false;
+    for pair in pairs.iter_mut() {
+        if pair.bound_m > 0.0 && pair.bound_m < pair.clearance_m(clearance_m) {
+            pair.floor_m = pair.bound_m / 2.0;
+            eased = true;
+        }
+    }
+    eased
+}
+
+impl Checker<'_> {
+    /// [`Self::scan`], and at a path's `first` knot scanned again when a pair starts within
+    /// its clearance ([`leave_start`]).
+    pub(super) fn scan_knot(
+        &self,
+        pairs: &mut [Pair<'_>],
+        world_from_frames: &[Isometry3<f64>; 7],
+        clearance_m: f64,
+        refresh: bool,
+        first: bool,
+        closing_m: impl Fn(&Pair<'_>) -> f64,
+    ) -> Option<Scan> {
+        let scan = self.scan(pairs, world_from_frames, clearance_m, refresh, &closing_m)?;
+        if first && leave_start(pairs, clearance_m) {
+            self.scan(pairs, world_from_frames, clearance_m, false, &closing_m)
+        } else {
+            Some(scan)
+        }
+    }
 }

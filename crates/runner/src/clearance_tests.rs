@@ -350,3 +350,37 @@ fn no_point_of_a_frame_moves_farther_than_its_reach_bounds() {
         }
     }
 }
+
+/// The least distance the check measures at `q` alone, m.
+fn distance_at(model: &UrModel, robot: &RobotGeometry, q: Joints) -> f64 {
+    match check(model, robot, &[q]) {
+        Ok(clear) => clear.min_distance_m,
+        Err(blocked) => blocked.distance_m,
+    }
+}
+
+#[test]
+fn a_start_within_the_clearance_may_be_left_but_not_closed_in_on() {
+    // Fold the elbow until the arm is within its self-clearance of itself, not touching.
+    let model = UrModel::ur5();
+    let robot = geometry_of(&model);
+    let mut start = HOME;
+    let mut d = distance_at(&model, &robot, start);
+    while d > 0.6 * SELF_CLEARANCE_M && start[2] < 3.2 {
+        start[2] += 0.001;
+        d = distance_at(&model, &robot, start);
+    }
+    assert!(
+        d > 0.0 && d < SELF_CLEARANCE_M,
+        "{d} m at elbow {}",
+        start[2]
+    );
+    // Leaving is allowed: the pair keeps half the distance it starts at.
+    let away = check(&model, &robot, &[start, HOME]).expect("it may leave");
+    assert!(away.min_distance_m >= d / 2.0, "{away:?}");
+    // Folding on is not.
+    let mut deeper = start;
+    deeper[2] = 3.0;
+    let blocked = check(&model, &robot, &[start, deeper]).expect_err("the fold is refused");
+    assert!(blocked.distance_m < d / 2.0, "{blocked}");
+}
