@@ -119,6 +119,8 @@ pub struct GripperMonitor {
     still_for_s: f64,
     last_command_width_m: Option<f64>,
     last_width_m: Option<f64>,
+    /// The width the step before `last_width_m`, for [`Self::update_from_width`]'s rate.
+    before_last_width_m: Option<f64>,
     state: GraspState,
 }
 
@@ -130,6 +132,7 @@ impl GripperMonitor {
             still_for_s: 0.0,
             last_command_width_m: None,
             last_width_m: None,
+            before_last_width_m: None,
             state: GraspState::Moving,
         }
     }
@@ -174,19 +177,28 @@ impl GripperMonitor {
         self.state
     }
 
-    /// [`GripperMonitor::update`] with the rate estimated from the previous width (the
-    /// [`crate::Plant`] reports the width only). The first call has no rate and counts as
-    /// motion.
+    /// [`GripperMonitor::update`] with the rate estimated from the widths (the
+    /// [`crate::Plant`] reports the width only): over the last two steps, or over one at the
+    /// second call. The first call has no rate and counts as motion.
+    ///
+    /// Why two steps: a squeeze can chatter at half the step rate, the width alternating
+    /// between two values 0.06 mm apart while the fingers stand still on the cube (the vendor
+    /// RG2 in `wide` seed 150, the UR10e in seeds 56 and 154 at two sweeps per substep). A
+    /// one-step difference read that as 7 mm/s forever and timed out; over two steps it is 0,
+    /// as a real gripper's filtered encoder would report. A steady motion reads the same.
     pub fn update_from_width(
         &mut self,
         command: &GripperCommand,
         width_m: f64,
         dt_s: f64,
     ) -> GraspState {
-        let rate = match self.last_width_m {
-            Some(previous) if dt_s > 0.0 => (width_m - previous) / dt_s,
+        let rate = match (self.before_last_width_m, self.last_width_m) {
+            _ if dt_s <= 0.0 => f64::INFINITY,
+            (Some(before), Some(_)) => (width_m - before) / (2.0 * dt_s),
+            (None, Some(previous)) => (width_m - previous) / dt_s,
             _ => f64::INFINITY,
         };
+        self.before_last_width_m = self.last_width_m;
         self.update(command, width_m, rate, dt_s)
     }
 
@@ -301,6 +313,29 @@ mod tests {
             m.update_from_width(&close, 0.05, DT_S);
         }
         assert_eq!(m.state(), GraspState::Stalled { width_m: 0.05 });
+    }
+
+    #[test]
+    fn a_squeeze_chattering_at_half_the_step_rate_is_still_a_stall() {
+        // The width alternates 0.06 mm each step (vendor RG2, wide seed 150): still over two
+        // steps, 14 mm/s over one.
+        let close = GripperCommand::close(20.0, 0.05);
+        let mut m = GripperMonitor::default();
+        for i in 0..60 {
+            let width = if i % 2 == 0 { 0.05732 } else { 0.05738 };
+            m.update_from_width(&close, width, DT_S);
+        }
+        assert!(
+            matches!(m.state(), GraspState::Stalled { .. }),
+            "{:?}",
+            m.state()
+        );
+        // A steady closing at 5 mm/s is motion over two steps as over one.
+        let mut m = GripperMonitor::default();
+        for i in 0..60 {
+            m.update_from_width(&close, 0.07 - 0.005 * DT_S * f64::from(i), DT_S);
+        }
+        assert_eq!(m.state(), GraspState::Moving);
     }
 
     #[test]
