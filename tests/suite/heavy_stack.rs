@@ -4,9 +4,11 @@
 //!   0.07 kg one. At one solver sweep per substep the pair slid on the table at 3.1 mm/s after
 //!   the release (`not_settled`); with the stack's sweeps (the default 8, while two cubes touch
 //!   and nothing is held) it settles where it was put.
-//! - `physics.stack_solver_iterations`: seed 441 stacks a 1.51 kg cube on a 0.073 kg one and
-//!   then carries other cubes past it. At the cell's 8 substeps the pair crept 5 mm while a
-//!   cube was carried (`disturbed`); at the stack's 16 it stays.
+//! - `physics.stack_solver_iterations`: seed 743 stacks a 1.52 kg cube on a 0.49 kg one on a
+//!   0.066 kg one. At the cell's 8 substeps (and one sweep, the contact level's until the
+//!   UR10e's grips) the top cube crept 5 mm as the arm retreated from the stack (`disturbed`)
+//!   and the bottom one was still moving at 2.1 mm/s after the settle; at the stack's 16 it
+//!   stays.
 
 use crate::common::repo;
 
@@ -50,7 +52,7 @@ fn with_one_sweep_the_same_stack_creeps_and_the_verdict_says_so() {
 
 #[test]
 fn a_heavy_stack_stays_put_while_other_cubes_are_carried() {
-    let report = wide_seed(441, &[]);
+    let report = wide_seed(743, &[]);
     for m in &report.missions {
         assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
     }
@@ -58,7 +60,13 @@ fn a_heavy_stack_stays_put_while_other_cubes_are_carried() {
 
 #[test]
 fn at_the_cells_substeps_the_same_stack_creeps_and_the_verdict_says_so() {
-    let report = wide_seed(441, &["physics.stack_solver_iterations=8"]);
+    let report = wide_seed(
+        743,
+        &[
+            "physics.stack_solver_iterations=8",
+            "physics.internal_pgs_iterations=1",
+        ],
+    );
     assert!(
         report.failure_kinds().contains(&FailureKind::Disturbed),
         "{:?}",

@@ -261,10 +261,11 @@ fn force_law_miss(squeeze: &Squeeze) -> Option<String> {
     })
 }
 
-/// Squeezes the red cube with `force` (anchors on or off, the drive's inertia at `drive`:
-/// `None` is the scene's default), checks where the pads stopped and what touches, opens the
-/// gripper again and checks it opened fully; returns the forces.
-fn squeeze(urdf: &Path, home: &str, force: f64, anchors: bool, drive: Option<f64>) -> Squeeze {
+/// Squeezes the red cube with `force` (anchors on or off; `bare`: the bare linkage, without
+/// the drive's inertia and at one solver sweep, else the scene's defaults), checks where the
+/// pads stopped and what touches, opens the gripper again and checks it opened fully; returns
+/// the forces.
+fn squeeze(urdf: &Path, home: &str, force: f64, anchors: bool, bare: bool) -> Squeeze {
     let scene = default_with(&vendor_sets(
         urdf,
         &[
@@ -273,7 +274,8 @@ fn squeeze(urdf: &Path, home: &str, force: f64, anchors: bool, drive: Option<f64
             format!("physics.pad_friction_anchors={anchors}"),
         ]
         .into_iter()
-        .chain(drive.map(|kg| format!("gripper.drive_inertia_kg={kg}")))
+        .chain(bare.then(|| "gripper.drive_inertia_kg=0".to_string()))
+        .chain(bare.then(|| "physics.internal_pgs_iterations=1".to_string()))
         .collect::<Vec<_>>(),
     ));
     let cube_weight = scene.cubes["red"].mass_kg * G;
@@ -312,8 +314,9 @@ fn squeeze(urdf: &Path, home: &str, force: f64, anchors: bool, drive: Option<f64
         })
         .map(|c| c.force_n)
         .sum();
+    // Loose: at 3 N the law itself takes 11-13 % off, the cube pressed into the table.
     assert!(
-        (per_pad - force).abs() < 0.12 * force,
+        (per_pad - force).abs() < 0.15 * force,
         "{force} N commanded, {per_pad:.2} N per pad ({forces:?})"
     );
     cell.command_gripper(&GripperCommand {
@@ -357,17 +360,19 @@ fn the_linkage_squeezes_with_the_commanded_force_and_opens_fully() {
     // default) their static friction keeps part of the closing arc's history, and the pads
     // press a little more, never less.
     //
-    // The law is the linkage's statics, so it is measured without the drive's inertia. With it
-    // (`gripper.drive_inertia_kg`, 0.1 kg by default) the heavier fingers settle slower into the
-    // same friction, which keeps more of the close's history: at 3 N the two pads were measured
-    // at 3.07 and 2.68 N (the table's friction holding the cube against the difference), their
-    // mean 2.8-3.1 N over closing speeds of 10-100 mm/s; at 20 and 40 N within 0.2 % of the law.
-    // `squeeze`'s own 12 % bound on the mean still holds there, and is checked below.
+    // The law is the linkage's statics, so it is measured on the bare linkage: without the
+    // drive's inertia and at one solver sweep, where the solver converges it. With the drive's
+    // inertia the heavier fingers settle slower into the same friction and keep more of the
+    // close's history (at 3 N, one sweep: the two pads at 3.07 and 2.68 N, the table's
+    // friction holding the cube against the difference), and at two sweeps with the anchors
+    // off the pads read 5-14 % over the law at 3-40 N (the same settle, not converged). At the
+    // scene's defaults (the drive's 0.1 kg, two sweeps, the anchors on) the law holds within
+    // the anchors' bound: measured -0.1, +1.6 and +0.9 % at 3, 20 and 40 N.
     let mut misses = Vec::new();
     for force in [3.0, 20.0, 40.0] {
-        squeeze(&urdf, &home, force, true, None);
+        misses.extend(force_law_miss(&squeeze(&urdf, &home, force, true, false)));
         for anchors in [false, true] {
-            let s = squeeze(&urdf, &home, force, anchors, Some(0.0));
+            let s = squeeze(&urdf, &home, force, anchors, true);
             eprintln!(
                 "{force} N, anchors {anchors}: {:.3} N per pad, the law gives {:.3} N",
                 s.per_pad,
@@ -396,7 +401,7 @@ fn the_force_law_check_catches_a_wrong_force() {
         pressed: 1.436,
     };
     assert_eq!(force_law_miss(&on), None);
-    // A pad force that ignores the linkage (the commanded force itself, 12 % within the
+    // A pad force that ignores the linkage (the commanded force itself, 15 % within the
     // force) breaks the law with the anchors off; one 2 % under the law breaks it either way.
     let ignored = Squeeze {
         per_pad: 3.0,

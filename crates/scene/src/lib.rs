@@ -172,8 +172,14 @@ section! {
         /// ±1000 m/s² ([`MAX_GRAVITY_M_S2`]).
         pub gravity_m_s2: [f64; 3] = [0.0, 0.0, -9.81],
         /// Projected Gauss-Seidel sweeps per solver substep (rapier's
-        /// `num_internal_pgs_iterations`); default 1. Must be in 1..=100.
-        pub internal_pgs_iterations: usize = 1 => ranged(1, MAX_PGS_ITERATIONS),
+        /// `num_internal_pgs_iterations`); default 2. Must be in 1..=100.
+        ///
+        /// Why 2: the UR10e's grips at 1.1 times Coulomb's bound slipped at one sweep (3 of the
+        /// `wide` preset's 200 scenes, the pads at 94-99 % of their friction while the planned
+        /// load was 90 %), and pass at two; the UR5's 1000 `wide` scenes pass 999 at two (1000
+        /// at one). Before the finger drive's inertia (`gripper.drive_inertia_kg`) more sweeps
+        /// made the grips worse, not better: the cube rang between two light fingers.
+        pub internal_pgs_iterations: usize = 2 => ranged(1, MAX_PGS_ITERATIONS),
         /// Projected Gauss-Seidel sweeps per substep while two cubes touch (a stack, or a cube
         /// leaning on another) and no pad touches a cube; default 8. Must be in 1..=100.
         ///

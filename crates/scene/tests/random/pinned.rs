@@ -31,7 +31,9 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
         let text = scene.to_toml_string_relative_to(&folder);
         // `physics.stack_pgs_iterations`, `free_solver_iterations`, `stack_solver_iterations`
         // and `gripper.drive_inertia_kg` came later, and every resolved scene writes them: the
-        // generator's own output is what is pinned, so those lines are left out.
+        // generator's own output is what is pinned, so those lines are left out, and the
+        // default of `internal_pgs_iterations` (2 since the UR10e's grips) is written as the 1
+        // it was.
         let text: String = text
             .lines()
             .filter(|l| {
@@ -39,6 +41,13 @@ pub fn hash_of_seeds(spec: &RandomSpec) -> u64 {
                     && !l.starts_with("free_solver_iterations")
                     && !l.starts_with("drive_inertia_kg")
                     && !l.starts_with("stack_solver_iterations")
+            })
+            .map(|l| {
+                if l == "internal_pgs_iterations = 2" {
+                    "internal_pgs_iterations = 1"
+                } else {
+                    l
+                }
             })
             .flat_map(|l| [l, "\n"])
             .collect();
