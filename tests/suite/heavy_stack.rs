@@ -24,16 +24,19 @@ fn wide_seed(seed: u64, sets: &[&str]) -> RunReport {
     run_scene(&scene, 0).expect("it runs")
 }
 
+fn assert_passes(report: &RunReport) {
+    for m in &report.missions {
+        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
+    }
+}
+
 fn seed_36(sets: &[&str]) -> RunReport {
     wide_seed(36, sets)
 }
 
 #[test]
 fn a_heavy_cube_on_a_light_one_settles_with_the_stack_sweeps() {
-    let report = seed_36(&[]);
-    for m in &report.missions {
-        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
-    }
+    assert_passes(&seed_36(&[]));
 }
 
 #[test]
@@ -52,10 +55,7 @@ fn with_one_sweep_the_same_stack_creeps_and_the_verdict_says_so() {
 
 #[test]
 fn a_heavy_stack_stays_put_while_other_cubes_are_carried() {
-    let report = wide_seed(743, &[]);
-    for m in &report.missions {
-        assert_eq!(m.verdict, Verdict::Pass, "{}: {:?}", m.name, m.failures);
-    }
+    assert_passes(&wide_seed(743, &[]));
 }
 
 #[test]

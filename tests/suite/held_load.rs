@@ -27,17 +27,22 @@ fn cell(sets: &[String]) -> ValidScene {
     Scene::load(&repo().join("scenes/default.toml"), sets).expect("the scene loads")
 }
 
-/// The UR10e's random seed 5 in the seed's cell, with `extra` overrides; `None` without
-/// `../shared/third_party`.
-fn ur10e_seed_5(extra: &[&str]) -> Option<RunReport> {
+/// The UR10e's random scene `seed` of `spec` in the seed's cell, with `extra` overrides;
+/// `None` without `../shared/third_party`.
+fn ur10e_random(spec: &RandomSpec, seed: u64, extra: &[&str]) -> Option<RunReport> {
     let urdf = third_party("ur10e_ros2/ur10e.urdf")?;
     let mut sets = vec![
         format!("robot.urdf={:?}", urdf.display().to_string()),
         "robot.model=\"ur10e\"".to_string(),
     ];
     sets.extend(extra.iter().map(|s| s.to_string()));
-    let scene = scene::random::generate(&cell(&sets), &RandomSpec::default(), 5).expect("a scene");
+    let scene = scene::random::generate(&cell(&sets), spec, seed).expect("a scene");
     Some(run_scene(&scene, 0).expect("it runs"))
+}
+
+/// The UR10e's random seed 5 in the seed's cell (the `seed_cell` preset).
+fn ur10e_seed_5(extra: &[&str]) -> Option<RunReport> {
+    ur10e_random(&RandomSpec::default(), 5, extra)
 }
 
 /// The `wide` preset's seed 180, with `extra` overrides.
@@ -152,14 +157,7 @@ fn the_wide_seed_180_slips_with_fingers_as_light_as_their_links() {
 /// The UR10e on the `wide` preset's seed 7, with `extra` overrides; `None` without
 /// `../shared/third_party`.
 fn ur10e_wide_seed_7(extra: &[&str]) -> Option<RunReport> {
-    let urdf = third_party("ur10e_ros2/ur10e.urdf")?;
-    let mut sets = vec![
-        format!("robot.urdf={:?}", urdf.display().to_string()),
-        "robot.model=\"ur10e\"".to_string(),
-    ];
-    sets.extend(extra.iter().map(|s| s.to_string()));
-    let scene = scene::random::generate(&cell(&sets), &RandomSpec::wide(), 7).expect("a scene");
-    Some(run_scene(&scene, 0).expect("it runs"))
+    ur10e_random(&RandomSpec::wide(), 7, extra)
 }
 
 #[test]

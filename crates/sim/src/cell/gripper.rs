@@ -75,6 +75,9 @@ pub(super) struct Gripper {
     gains: ServoGains,
     /// `gripper.drive_inertia_kg`: the drive's inertia at each pad, kg.
     drive_inertia_kg: f64,
+    /// `1 + sum k^2` over the followers' `<mimic>` multipliers `k`, set once by
+    /// [`Self::set_drive_inertia`] ([`Self::spread_drive_inertia`] divides by it every step).
+    mimic_ratio_sq: f64,
     /// Every pad collider.
     pub pad_colliders: Vec<ColliderHandle>,
     /// The pad links with their colliders, in URDF order (left, right for the RG2).
@@ -121,6 +124,7 @@ impl Gripper {
             driver_target: 0.0,
             gains: ServoGains::default(),
             drive_inertia_kg: scene.drive_inertia_kg,
+            mimic_ratio_sq: 1.0,
             pad_colliders: Vec::new(),
             fingers: Vec::new(),
         }
@@ -209,7 +213,7 @@ impl Gripper {
     /// through the linkage's slope at the driver's value ([`Self::servo_through_table`]).
     ///
     /// Why: a cube between two 45 g fingers is a light-heavy-light chain that rapier's solver,
-    /// one sweep per substep while a pad touches a cube, does not converge. With the drive's
+    /// at the few sweeps per substep it has while a pad touches a cube, does not converge. With the drive's
     /// inertia left out, a 1.7 kg cube in the UR10e's hand (32 N, three times Coulomb's bound)
     /// rang between the pads at half the step rate as the lift started, the pad forces swinging
     /// 10-50 N in opposition, until the protective stop tripped (wide seed 7); the UR5's 1.1x
@@ -217,7 +221,13 @@ impl Gripper {
     /// it; the default 0.1 kg is the project's choice with a margin, not a datasheet figure
     /// (OnRobot publishes none; a geared drive reflects its rotor's inertia times the square
     /// of its reduction, which dwarfs light finger links). docs/scene.md has the measurements.
-    pub fn set_drive_inertia(&self, joints: &mut MultibodyJointSet) {
+    pub fn set_drive_inertia(&mut self, joints: &mut MultibodyJointSet) {
+        self.mimic_ratio_sq = 1.0
+            + self
+                .followers
+                .iter()
+                .map(|f| f.multiplier.powi(2))
+                .sum::<f64>();
         if matches!(self.width, WidthMap::JointSum) {
             self.spread_drive_inertia(joints, self.width_gain());
         }
@@ -232,13 +242,7 @@ impl Gripper {
     /// light one is the same light link beside a heavy cube (the vendor RG2 on wide seeds 91,
     /// 131 and 132: with the driver alone 131's stack was knocked, spread all three pass).
     fn spread_drive_inertia(&self, joints: &mut MultibodyJointSet, slope: f64) {
-        let ratio_sq: f64 = 1.0
-            + self
-                .followers
-                .iter()
-                .map(|f| f.multiplier.powi(2))
-                .sum::<f64>();
-        let armature = self.drive_inertia_kg * slope * slope / 2.0 / ratio_sq;
+        let armature = self.drive_inertia_kg * slope * slope / 2.0 / self.mimic_ratio_sq;
         for joint in self.joints() {
             set_armature(joints, joint, armature);
         }

@@ -131,7 +131,8 @@ pub enum SolverLevel {
     /// Anything else, but no stack: `solver_iterations` x `internal_pgs_iterations`.
     Contact,
     /// Two cubes touch: `stack_solver_iterations` x `stack_pgs_iterations`, or x
-    /// `internal_pgs_iterations` while a pad touches a cube (the grips keep their one sweep).
+    /// `internal_pgs_iterations` while a pad touches a cube (the grips keep the contact level's
+    /// sweeps).
     Stack,
 }
 
